@@ -1,0 +1,5 @@
+"""``python -m smigc``: the command-line interface."""
+
+from smigc.cli import main
+
+raise SystemExit(main())

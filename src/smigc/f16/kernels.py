@@ -1,0 +1,373 @@
+"""Compiled kernels of the Stevens & Lewis F-16 model (data README sections 3-8).
+
+Everything here is a numba ``njit`` function on plain floats and arrays, in the model's
+own units: ft, slug, lbf, s; state angles and rates in rad and rad/s, surface deflections
+in deg, engine power in percent. ``T`` is always the packed table vector from
+:func:`smigc.f16.tables.packed_tables`. No validation happens here; the Python fronts
+(:mod:`smigc.f16.model`) check their inputs, and the simulator checks every step.
+
+State ``x`` (13): VT ft/s, alpha rad, beta rad, phi, theta, psi rad, p, q, r rad/s,
+north ft, east ft, altitude ft, power %. Control ``u`` (4): throttle 0..1, elevator deg,
+aileron deg, rudder deg.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from smigc.f16.tables import (
+    ABSBETA0_DEG,
+    ALPHA0_DEG,
+    ALT0_FT,
+    BETA0_DEG,
+    DABSBETA_DEG,
+    DALPHA_DEG,
+    DALT_FT,
+    DBETA_DEG,
+    DDE_DEG,
+    DE0_DEG,
+    DMACH,
+    MACH0,
+    N_ABSBETA,
+    N_ALPHA,
+    N_ALT,
+    N_BETA,
+    N_DE,
+    N_MACH,
+    OFF_CL,
+    OFF_CM,
+    OFF_CN,
+    OFF_CX,
+    OFF_CZ,
+    OFF_DAMP,
+    OFF_DLDA,
+    OFF_DLDR,
+    OFF_DNDA,
+    OFF_DNDR,
+    OFF_T_IDLE,
+    OFF_T_MAX,
+    OFF_T_MIL,
+)
+
+RTOD = 57.29578
+S_FT2 = 300.0
+B_FT = 30.0
+CBAR_FT = 11.32
+RM_PER_SLUG = 1.57e-3
+MASS_SLUG = 1.0 / RM_PER_SLUG
+XCG_REF = 0.35
+HE = 160.0
+G_FTPS2 = 32.17
+C1, C2, C3 = -0.770, 0.02755, 1.055e-4
+C4, C5, C6 = 1.642e-6, 0.9604, 1.759e-2
+C7, C8, C9 = 1.792e-5, -0.7336, 1.587e-5
+
+N_STATES = 13
+N_CONTROLS = 4
+
+_CACHE = True
+
+
+@njit(cache=_CACHE, inline="always")
+def _cell(x, x0, dx, n):
+    """Cell index (clamped to the edge cells) and unclamped fraction (data README 5).
+
+    Written so that NaN or inf inputs select cell 0 instead of an out-of-range index.
+    """
+    s = (x - x0) / dx
+    if s >= n - 2:
+        k = n - 2
+    elif s >= 0.0:
+        k = int(s)
+    else:
+        k = 0
+    return k, s - k
+
+
+@njit(cache=_CACHE, inline="always")
+def _interp1(T, off, ncols, col, k, t):
+    """Linear interpolation/extrapolation in column ``col`` of a row-major table."""
+    return (1.0 - t) * T[off + k * ncols + col] + t * T[off + (k + 1) * ncols + col]
+
+
+@njit(cache=_CACHE, inline="always")
+def _interp2(T, off, ncols, k, t, j, u):
+    """Bilinear interpolation/extrapolation of a row-major table at cell (k, j)."""
+    i0 = off + k * ncols + j
+    i1 = i0 + ncols
+    return (1.0 - t) * (1.0 - u) * T[i0] + t * (1.0 - u) * T[i1] + (1.0 - t) * u * T[i0 + 1] + t * u * T[i1 + 1]
+
+
+@njit(cache=_CACHE)
+def air_data(vt, alt):
+    """Mach number and dynamic pressure (lbf/ft^2) at speed ``vt`` ft/s, altitude ``alt`` ft."""
+    tfac = 1.0 - 0.703e-5 * alt
+    temp = 519.0 * tfac if alt < 35000.0 else 390.0
+    rho = 2.377e-3 * tfac**4.14
+    mach = vt / math.sqrt(1.4 * 1716.3 * temp)
+    qbar = 0.5 * rho * vt * vt
+    return mach, qbar
+
+
+@njit(cache=_CACHE)
+def throttle_gearing(throttle):
+    """Commanded power in percent from throttle 0..1 (data README section 4)."""
+    if throttle <= 0.77:
+        return 64.94 * throttle
+    return 217.38 * throttle - 117.38
+
+
+@njit(cache=_CACHE, inline="always")
+def _rtau(dp):
+    if dp <= 25.0:
+        return 1.0
+    if dp >= 50.0:
+        return 0.1
+    return 1.9 - 0.036 * dp
+
+
+@njit(cache=_CACHE)
+def power_dot(power, power_cmd):
+    """Engine power-lag derivative, %/s, from actual and commanded power in percent."""
+    if power_cmd >= 50.0:
+        if power >= 50.0:
+            target, rate = power_cmd, 5.0
+        else:
+            target = 60.0
+            rate = _rtau(target - power)
+    else:
+        if power >= 50.0:
+            target, rate = 40.0, 5.0
+        else:
+            target = power_cmd
+            rate = _rtau(target - power)
+    return rate * (target - power)
+
+
+@njit(cache=_CACHE)
+def thrust_levels(alt, mach, T):
+    """Idle, military and maximum thrust (lbf) at altitude ``alt`` ft and ``mach``."""
+    h = alt if alt >= 0.0 else 0.01
+    k, t = _cell(h, ALT0_FT, DALT_FT, N_ALT)
+    j, u = _cell(mach, MACH0, DMACH, N_MACH)
+    t_idle = _interp2(T, OFF_T_IDLE, N_MACH, k, t, j, u)
+    t_mil = _interp2(T, OFF_T_MIL, N_MACH, k, t, j, u)
+    t_max = _interp2(T, OFF_T_MAX, N_MACH, k, t, j, u)
+    return t_idle, t_mil, t_max
+
+
+@njit(cache=_CACHE)
+def thrust(power, alt, mach, T):
+    """Engine thrust in lbf along body +x at ``power`` percent (data README section 4)."""
+    t_idle, t_mil, t_max = thrust_levels(alt, mach, T)
+    if power < 50.0:
+        return t_idle + (t_mil - t_idle) * power * 0.02
+    return t_mil + (t_max - t_mil) * (power - 50.0) * 0.02
+
+
+@njit(cache=_CACHE)
+def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
+    """Total body-axis force and moment coefficients (data README section 6).
+
+    Angles in rad, rates in rad/s, surfaces in deg. Returns (CX, CY, CZ, Cl, Cm, Cn),
+    damping and c.g. corrections included.
+    """
+    a = alpha * RTOD
+    b = beta * RTOD
+    ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
+    ke, te = _cell(el, DE0_DEG, DDE_DEG, N_DE)
+    absb = abs(b)
+    kb, tb = _cell(absb, ABSBETA0_DEG, DABSBETA_DEG, N_ABSBETA)
+    ks, ts = _cell(b, BETA0_DEG, DBETA_DEG, N_BETA)
+    if b > 0.0:
+        sgn = 1.0
+    elif b < 0.0:
+        sgn = -1.0
+    else:
+        sgn = 0.0
+    dail = ail / 20.0
+    drdr = rdr / 30.0
+
+    cx0 = _interp2(T, OFF_CX, N_DE, ka, ta, ke, te)
+    cm0 = _interp2(T, OFF_CM, N_DE, ka, ta, ke, te)
+    cy0 = -0.02 * b + 0.021 * dail + 0.086 * drdr
+    cz0 = _interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2) - 0.19 * (el / 25.0)
+    cl0 = (
+        sgn * _interp2(T, OFF_CL, N_ABSBETA, ka, ta, kb, tb)
+        + _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) * dail
+        + _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) * drdr
+    )
+    cn0 = (
+        sgn * _interp2(T, OFF_CN, N_ABSBETA, ka, ta, kb, tb)
+        + _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) * dail
+        + _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) * drdr
+    )
+
+    cxq = _interp1(T, OFF_DAMP, 9, 0, ka, ta)
+    cyr = _interp1(T, OFF_DAMP, 9, 1, ka, ta)
+    cyp = _interp1(T, OFF_DAMP, 9, 2, ka, ta)
+    czq = _interp1(T, OFF_DAMP, 9, 3, ka, ta)
+    clr = _interp1(T, OFF_DAMP, 9, 4, ka, ta)
+    clp = _interp1(T, OFF_DAMP, 9, 5, ka, ta)
+    cmq = _interp1(T, OFF_DAMP, 9, 6, ka, ta)
+    cnr = _interp1(T, OFF_DAMP, 9, 7, ka, ta)
+    cnp = _interp1(T, OFF_DAMP, 9, 8, ka, ta)
+
+    cq = CBAR_FT * q * (0.5 / vt)
+    b2v = B_FT * (0.5 / vt)
+    cxt = cx0 + cq * cxq
+    cyt = cy0 + b2v * (cyr * r + cyp * p)
+    czt = cz0 + cq * czq
+    clt = cl0 + b2v * (clr * r + clp * p)
+    cmt = cm0 + cq * cmq + czt * (XCG_REF - xcg)
+    cnt = cn0 + b2v * (cnr * r + cnp * p) - cyt * (XCG_REF - xcg) * CBAR_FT / B_FT
+    return cxt, cyt, czt, clt, cmt, cnt
+
+
+@njit(cache=_CACHE)
+def xdot_full(x, u, xcg, T, xd):
+    """State derivative into ``xd`` (13); returns (qbar, mach, thrust, CX, CY, CZ).
+
+    The returned air data and force coefficients let the controllers reuse this one
+    evaluation instead of looking the tables up again.
+    """
+    vt = x[0]
+    alpha = x[1]
+    beta = x[2]
+    phi = x[3]
+    theta = x[4]
+    psi = x[5]
+    p = x[6]
+    q = x[7]
+    r = x[8]
+    alt = x[11]
+    power = x[12]
+    throttle = u[0]
+    el = u[1]
+    ail = u[2]
+    rdr = u[3]
+
+    mach, qbar = air_data(vt, alt)
+    power_cmd = throttle_gearing(throttle)
+    xd[12] = power_dot(power, power_cmd)
+    t = thrust(power, alt, mach, T)
+    cxt, cyt, czt, clt, cmt, cnt = aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T)
+
+    cbta = math.cos(beta)
+    uu = vt * math.cos(alpha) * cbta
+    vv = vt * math.sin(beta)
+    ww = vt * math.sin(alpha) * cbta
+    sth = math.sin(theta)
+    cth = math.cos(theta)
+    sph = math.sin(phi)
+    cph = math.cos(phi)
+    spsi = math.sin(psi)
+    cpsi = math.cos(psi)
+    qs = qbar * S_FT2
+    gcth = G_FTPS2 * cth
+
+    udot = r * vv - q * ww - G_FTPS2 * sth + RM_PER_SLUG * (qs * cxt + t)
+    vdot = p * ww - r * uu + gcth * sph + RM_PER_SLUG * qs * cyt
+    wdot = q * uu - p * vv + gcth * cph + RM_PER_SLUG * qs * czt
+    dum = uu * uu + ww * ww
+    vtdot = (uu * udot + vv * vdot + ww * wdot) / vt
+    xd[0] = vtdot
+    xd[1] = (uu * wdot - ww * udot) / dum
+    xd[2] = (vt * vdot - vv * vtdot) * cbta / dum
+
+    qsph = q * sph
+    rcph = r * cph
+    xd[3] = p + (sth / cth) * (qsph + rcph)
+    xd[4] = q * cph - r * sph
+    xd[5] = (qsph + rcph) / cth
+
+    roll = qs * B_FT * clt
+    pitch = qs * CBAR_FT * cmt
+    yaw = qs * B_FT * cnt
+    xd[6] = (C2 * p + C1 * r + C4 * HE) * q + C3 * roll + C4 * yaw
+    xd[7] = (C5 * p - C7 * HE) * r + C6 * (r * r - p * p) + C7 * pitch
+    xd[8] = (C8 * p - C2 * r + C9 * HE) * q + C4 * roll + C9 * yaw
+
+    t1 = sph * cpsi
+    t2 = cph * sth
+    t3 = sph * spsi
+    s1 = cth * cpsi
+    s2 = cth * spsi
+    s3 = t1 * sth - cph * spsi
+    s4 = t3 * sth + cph * cpsi
+    s5 = sph * cth
+    s6 = t2 * cpsi + t3
+    s7 = t2 * spsi - t1
+    s8 = cph * cth
+    xd[9] = uu * s1 + vv * s3 + ww * s6
+    xd[10] = uu * s2 + vv * s4 + ww * s7
+    xd[11] = uu * sth - vv * s5 - ww * s8
+    return qbar, mach, t, cxt, cyt, czt
+
+
+@njit(cache=_CACHE)
+def xdot(x, u, xcg, T, xd):
+    """State derivative of one state ``x`` (13) under control ``u`` (4), written to ``xd``."""
+    xdot_full(x, u, xcg, T, xd)
+
+
+@njit(cache=_CACHE, parallel=True)
+def xdot_batch(X, U, xcg, T, XD):
+    """Row-wise :func:`xdot` over ``X`` (N, 13) and ``U`` (N, 4) into ``XD`` (N, 13)."""
+    for i in prange(X.shape[0]):
+        xdot_full(X[i], U[i], xcg, T, XD[i])
+
+
+@njit(cache=_CACHE)
+def moment_control_jacobian(x, el, xcg, T, B):
+    """Jacobian of (p, q, r)-dot (rad/s^2) w.r.t. (aileron, elevator, rudder) in deg, into ``B``.
+
+    Exact for the tabulated model: Cl and Cn are linear in aileron and rudder, Cm is
+    piecewise linear in elevator, so the slope is the one of the cell the look-up uses.
+    """
+    vt = x[0]
+    a = x[1] * RTOD
+    b = x[2] * RTOD
+    _, qbar = air_data(vt, x[11])
+    ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
+    ke, _ = _cell(el, DE0_DEG, DDE_DEG, N_DE)
+    ks, ts = _cell(b, BETA0_DEG, DBETA_DEG, N_BETA)
+    dcg = (XCG_REF - xcg) * CBAR_FT / B_FT
+    dcl_da = _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) / 20.0
+    dcl_dr = _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) / 30.0
+    dcn_da = _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) / 20.0 - 0.021 / 20.0 * dcg
+    dcn_dr = _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) / 30.0 - 0.086 / 30.0 * dcg
+    i0 = OFF_CM + ka * N_DE + ke
+    i1 = i0 + N_DE
+    dcm_de = ((1.0 - ta) * (T[i0 + 1] - T[i0]) + ta * (T[i1 + 1] - T[i1])) / DDE_DEG
+    dcm_de += -0.19 / 25.0 * (XCG_REF - xcg)
+    qsb = qbar * S_FT2 * B_FT
+    qsc = qbar * S_FT2 * CBAR_FT
+    B[0, 0] = qsb * (C3 * dcl_da + C4 * dcn_da)
+    B[0, 1] = 0.0
+    B[0, 2] = qsb * (C3 * dcl_dr + C4 * dcn_dr)
+    B[1, 0] = 0.0
+    B[1, 1] = C7 * qsc * dcm_de
+    B[1, 2] = 0.0
+    B[2, 0] = qsb * (C4 * dcl_da + C9 * dcn_da)
+    B[2, 1] = 0.0
+    B[2, 2] = qsb * (C4 * dcl_dr + C9 * dcn_dr)
+
+
+@njit(cache=_CACHE)
+def lift_coefficient(vt, alpha, beta, q, el, T):
+    """Lift coefficient C_L = -CZ cos(alpha) + CX sin(alpha) (method.md), q-damping included."""
+    cxt, _, czt, _, _, _ = aero_coefficients(vt, alpha, beta, 0.0, q, 0.0, el, 0.0, 0.0, XCG_REF, T)
+    return -czt * math.cos(alpha) + cxt * math.sin(alpha)
+
+
+@njit(cache=_CACHE)
+def lift_curve_slope(vt, alpha, beta, q, el, T):
+    """dC_L/dalpha per rad by a central difference (0.01 deg steps) on the tables."""
+    h = 0.01 / RTOD
+    return (lift_coefficient(vt, alpha + h, beta, q, el, T) - lift_coefficient(vt, alpha - h, beta, q, el, T)) / (
+        2.0 * h
+    )
+

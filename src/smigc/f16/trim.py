@@ -1,0 +1,252 @@
+"""Steady-state trim of the F-16 (data README section 9): level flight, climbs, turns.
+
+All six force and moment equations (VT, alpha, beta, p, q, r derivatives) are driven to
+zero over throttle, elevator, alpha, aileron, rudder and beta, with the Euler angles and
+body rates fixed by the flight-path angle and the coordinated-turn constraints of Stevens &
+Lewis. A trim that does not exist raises ``ValueError`` naming the reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import root
+
+from smigc import units
+from smigc.f16 import kernels
+from smigc.f16.model import check_xcg
+from smigc.f16.tables import packed_tables
+
+LIMITS = {"throttle": (0.0, 1.0), "elevator_deg": (-25.0, 25.0), "aileron_deg": (-21.5, 21.5), "rudder_deg": (-30.0, 30.0)}
+ALPHA_TABLE_DEG = (-10.0, 45.0)
+BETA_TABLE_DEG = 30.0
+RESIDUAL_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """A converged trim. Angles in deg, SI elsewhere; ``state``/``control`` in model units."""
+
+    speed_mps: float
+    altitude_m: float
+    gamma_deg: float
+    turn_rate_dps: float
+    xcg: float
+    throttle: float
+    elevator_deg: float
+    aileron_deg: float
+    rudder_deg: float
+    alpha_deg: float
+    beta_deg: float
+    roll_deg: float
+    pitch_deg: float
+    power_pct: float
+    state: tuple[float, ...]
+    control: tuple[float, ...]
+    residual: tuple[float, ...]
+    tables: str = "textbook"
+
+    @property
+    def residual_norm(self) -> float:
+        """Largest |derivative| among VT, alpha, beta, p, q, r at the trim (model units)."""
+        return float(np.max(np.abs(self.residual)))
+
+    def to_dict(self) -> dict:
+        """Plain-Python dict of every field (lists for the vectors), for JSON output."""
+        d = asdict(self)
+        for key in ("state", "control", "residual"):
+            d[key] = list(d[key])
+        d["residual_norm"] = self.residual_norm
+        return d
+
+
+def _attitude(vt, alpha, beta, gamma, turn_rate):
+    """Roll, pitch and body rates of a steady (turning) flight (data README section 9)."""
+    G = turn_rate * vt / kernels.G_FTPS2
+    if G != 0.0:
+        a = 1.0 - G * math.tan(alpha) * math.sin(beta)
+        b = math.sin(gamma) / math.cos(beta)
+        c = 1.0 + G * G * math.cos(beta) ** 2
+        num = (a - b * b) + b * math.tan(alpha) * math.sqrt(c * (1.0 - b * b) + G * G * math.sin(beta) ** 2)
+        den = a * a - b * b * (1.0 + c * math.tan(alpha) ** 2)
+        phi = math.atan(G * math.cos(beta) / math.cos(alpha) * num / den)
+    else:
+        phi = 0.0
+    a = math.cos(alpha) * math.cos(beta)
+    b = math.sin(phi) * math.sin(beta) + math.cos(phi) * math.sin(alpha) * math.cos(beta)
+    sg = math.sin(gamma)
+    theta = math.atan((a * b + sg * math.sqrt(a * a - sg * sg + b * b)) / (a * a - sg * sg))
+    p = -turn_rate * math.sin(theta)
+    q = turn_rate * math.sin(phi) * math.cos(theta)
+    r = turn_rate * math.cos(phi) * math.cos(theta)
+    return phi, theta, p, q, r
+
+
+def _state(z, vt, alt, gamma, turn_rate):
+    throttle, el, alpha, ail, rdr, beta = z
+    phi, theta, p, q, r = _attitude(vt, alpha, beta, gamma, turn_rate)
+    x = np.array([vt, alpha, beta, phi, theta, 0.0, p, q, r, 0.0, 0.0, alt, kernels.throttle_gearing(throttle)])
+    u = np.array([throttle, el, ail, rdr])
+    return x, u
+
+
+_RESIDUAL_INDEX = np.array([0, 1, 2, 6, 7, 8])
+
+
+def _alpha_guess(vt, alt, load_factor, T):
+    _, qbar = kernels.air_data(vt, alt)
+    weight = kernels.MASS_SLUG * kernels.G_FTPS2 * load_factor
+    for alpha_deg in np.arange(-5.0, 45.0, 0.5):
+        alpha = alpha_deg / kernels.RTOD
+        if qbar * kernels.S_FT2 * kernels.lift_coefficient(vt, alpha, 0.0, 0.0, 0.0, T) >= weight:
+            return alpha
+    return None
+
+
+def _solve(vt, alt, gamma, turn_rate, xcg, T):
+    xd = np.empty(kernels.N_STATES)
+
+    def residual(z):
+        x, u = _state(z, vt, alt, gamma, turn_rate)
+        kernels.xdot(x, u, xcg, T, xd)
+        return xd[_RESIDUAL_INDEX] * np.array([1.0, 100.0, 100.0, 100.0, 100.0, 100.0])
+
+    load = math.sqrt(1.0 + (turn_rate * vt / kernels.G_FTPS2) ** 2)
+    alpha0 = _alpha_guess(vt, alt, load, T)
+    if alpha0 is None:
+        raise ValueError(
+            f"no trim: the lift at {units.ft_to_m(vt):.1f} m/s and {units.ft_to_m(alt):.0f} m cannot carry "
+            f"{load:.2f} g below the tables' 45 deg angle of attack (too slow or too high)"
+        )
+    best = None
+    for throttle0 in (0.3, 0.7, 0.1, 0.95):
+        for el0 in (-2.0, -8.0, 3.0):
+            z0 = np.array([throttle0, el0, alpha0, 0.0, 0.0, 0.0])
+            with np.errstate(all="ignore"):
+                sol = root(residual, z0, method="hybr", options={"xtol": 1e-14, "maxfev": 4000})
+            if not np.all(np.isfinite(sol.x)):
+                continue
+            x, u = _state(sol.x, vt, alt, gamma, turn_rate)
+            kernels.xdot(x, u, xcg, T, xd)
+            res = xd[_RESIDUAL_INDEX].copy()
+            norm = float(np.max(np.abs(res)))
+            if best is None or norm < best[0]:
+                best = (norm, sol.x.copy(), x, u, res)
+            if norm < RESIDUAL_TOL and abs(sol.x[2]) < 0.8:
+                return best[1:]
+    norm = best[0] if best else float("nan")
+    raise ValueError(
+        f"no trim: the six force and moment equations could not be solved (best residual {norm:.3g}); "
+        "the flight condition is likely outside the aircraft's envelope"
+    )
+
+
+def _validate(speed_mps, altitude_m, gamma_deg, turn_rate_dps):
+    for name, value in (
+        ("speed_mps", speed_mps),
+        ("altitude_m", altitude_m),
+        ("gamma_deg", gamma_deg),
+        ("turn_rate_dps", turn_rate_dps),
+    ):
+        if not isinstance(value, (int, float, np.floating, np.integer)) or not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if speed_mps <= 0.0:
+        raise ValueError(f"speed_mps must be > 0, got {speed_mps}")
+    if altitude_m < 0.0:
+        raise ValueError(f"altitude_m must be >= 0 (above the ground), got {altitude_m}")
+    if altitude_m > 15240.0:
+        raise ValueError(f"altitude_m {altitude_m} is above the thrust tables' 50,000 ft (15,240 m)")
+    if abs(gamma_deg) >= 60.0:
+        raise ValueError(f"gamma_deg must be within +-60 deg for a steady trim, got {gamma_deg}")
+
+
+def trim(
+    speed_mps: float,
+    altitude_m: float,
+    *,
+    gamma_deg: float = 0.0,
+    turn_rate_dps: float = 0.0,
+    xcg: float = 0.35,
+    tables: str = "textbook",
+) -> TrimResult:
+    """Trim for steady flight at a speed, altitude, flight-path angle and turn rate.
+
+    Parameters
+    ----------
+    speed_mps, altitude_m
+        True airspeed (m/s) and altitude (m).
+    gamma_deg
+        Flight-path angle, deg, positive climbing.
+    turn_rate_dps
+        Heading rate, deg/s, positive to the right; 0 for wings-level flight.
+    xcg
+        Centre of gravity, fraction of the mean chord.
+    tables
+        Table set, ``"textbook"`` or ``"aerobench"``.
+
+    Raises
+    ------
+    ValueError
+        If no trim exists: too slow, beyond the tables, or a control outside its range.
+    """
+    _validate(speed_mps, altitude_m, gamma_deg, turn_rate_dps)
+    xcg = check_xcg(xcg)
+    T = packed_tables(tables)
+    vt = units.m_to_ft(float(speed_mps))
+    alt = units.m_to_ft(float(altitude_m))
+    gamma = units.deg_to_rad(float(gamma_deg))
+    turn_rate = units.deg_to_rad(float(turn_rate_dps))
+    z, x, u, res = _solve(vt, alt, gamma, turn_rate, xcg, T)
+    throttle, el, alpha, ail, rdr, beta = (float(v) for v in z)
+    alpha_deg, beta_deg = units.rad_to_deg(alpha), units.rad_to_deg(beta)
+    if not ALPHA_TABLE_DEG[0] <= alpha_deg <= ALPHA_TABLE_DEG[1]:
+        raise ValueError(f"no trim: it needs alpha {alpha_deg:.2f} deg, outside the tables' -10..45 deg")
+    if abs(beta_deg) > BETA_TABLE_DEG:
+        raise ValueError(f"no trim: it needs beta {beta_deg:.2f} deg, outside the tables' +-30 deg")
+    values = {"throttle": throttle, "elevator_deg": el, "aileron_deg": ail, "rudder_deg": rdr}
+    for name, value in values.items():
+        lo, hi = LIMITS[name]
+        if not lo <= value <= hi:
+            raise ValueError(f"no trim: it needs {name} = {value:.4g}, outside its range [{lo}, {hi}]")
+    return TrimResult(
+        speed_mps=float(speed_mps),
+        altitude_m=float(altitude_m),
+        gamma_deg=float(gamma_deg),
+        turn_rate_dps=float(turn_rate_dps),
+        xcg=xcg,
+        throttle=throttle,
+        elevator_deg=el,
+        aileron_deg=ail,
+        rudder_deg=rdr,
+        alpha_deg=alpha_deg,
+        beta_deg=beta_deg,
+        roll_deg=units.rad_to_deg(float(x[3])),
+        pitch_deg=units.rad_to_deg(float(x[4])),
+        power_pct=float(x[12]),
+        state=tuple(float(v) for v in x),
+        control=tuple(float(v) for v in u),
+        residual=tuple(float(v) for v in res),
+        tables=tables,
+    )
+
+
+def trim_level(
+    speed_mps: float, altitude_m: float, *, gamma_deg: float = 0.0, xcg: float = 0.35, tables: str = "textbook"
+) -> TrimResult:
+    """Trim for wings-level steady flight (climbing if ``gamma_deg`` > 0). See :func:`trim`."""
+    return trim(speed_mps, altitude_m, gamma_deg=gamma_deg, turn_rate_dps=0.0, xcg=xcg, tables=tables)
+
+
+def trim_turn(
+    speed_mps: float,
+    altitude_m: float,
+    turn_rate_dps: float,
+    *,
+    gamma_deg: float = 0.0,
+    xcg: float = 0.35,
+    tables: str = "textbook",
+) -> TrimResult:
+    """Trim for a steady coordinated turn, ``turn_rate_dps`` positive right. See :func:`trim`."""
+    return trim(speed_mps, altitude_m, gamma_deg=gamma_deg, turn_rate_dps=turn_rate_dps, xcg=xcg, tables=tables)

@@ -1,0 +1,83 @@
+"""Compiled frame kernels: body, wind and velocity axes; LOS geometry (method.md, Frames).
+
+Angles in rad, rates in rad/s; lengths and speeds in whatever unit the caller uses
+consistently (the simulator uses ft and ft/s). NED inertial frame, flat Earth.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+_CACHE = True
+
+
+@njit(cache=_CACHE)
+def wind_axis_angles(x, xd):
+    """Flight-path angle, heading, wind bank and their rates from a state and its derivative.
+
+    Parameters
+    ----------
+    x, xd
+        Model state (13) and its time derivative (the model's alpha-dot and beta-dot are
+        used for the exact wind-axis rates).
+
+    Returns
+    -------
+    tuple
+        (gamma, lam, mu, gamma_dot, lam_dot_cos_gamma, mu_dot), rad and rad/s.
+    """
+    vt = x[0]
+    alpha = x[1]
+    beta = x[2]
+    phi = x[3]
+    theta = x[4]
+    p = x[6]
+    q = x[7]
+    r = x[8]
+    v_n = xd[9]
+    v_e = xd[10]
+    v_up = xd[11]
+    sg = v_up / vt
+    if sg > 1.0:
+        sg = 1.0
+    elif sg < -1.0:
+        sg = -1.0
+    gamma = math.asin(sg)
+    lam = math.atan2(v_e, v_n)
+
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    cb, sb = math.cos(beta), math.sin(beta)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    # mu needs only the third column of C_bn (body from NED), which psi does not enter.
+    b13 = -st
+    b23 = sf * ct
+    b33 = cf * ct
+    # C_wb rows: [ca*cb, sb, sa*cb], [-ca*sb, cb, -sa*sb], [-sa, 0, ca]
+    w23 = -ca * sb * b13 + cb * b23 - sa * sb * b33
+    w33 = -sa * b13 + ca * b33
+    mu = math.atan2(w23, w33)
+
+    alpha_dot = xd[1]
+    beta_dot = xd[2]
+    p_w = ca * cb * p + sb * q + sa * cb * r - alpha_dot * sb
+    q_w = -ca * sb * p + cb * q - sa * sb * r - alpha_dot * cb
+    r_w = -sa * p + ca * r + beta_dot
+    cm, sm = math.cos(mu), math.sin(mu)
+    gamma_dot = q_w * cm - r_w * sm
+    lam_dot_cg = q_w * sm + r_w * cm
+    mu_dot = p_w + math.tan(gamma) * lam_dot_cg
+    return gamma, lam, mu, gamma_dot, lam_dot_cg, mu_dot
+
+
+@njit(cache=_CACHE)
+def to_velocity_axes(gamma, lam, vn, ve, vd):
+    """Rotate an NED vector into velocity axes C_vn = R2(gamma) R3(lambda) (no bank)."""
+    cg, sg = math.cos(gamma), math.sin(gamma)
+    cl, sl = math.cos(lam), math.sin(lam)
+    x = cg * cl * vn + cg * sl * ve - sg * vd
+    y = -sl * vn + cl * ve
+    z = sg * cl * vn + sg * sl * ve + cg * vd
+    return x, y, z
