@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from smigc import __version__
 
@@ -48,6 +49,119 @@ def _cmd_trim(args) -> int:
     return 0
 
 
+def _default_out(scenario, suffix: str) -> Path:
+    return Path("out") / f"{scenario.name}-{suffix}"
+
+
+def _write_run(result, out: Path) -> None:
+    from smigc.plots import write_figures
+
+    out.mkdir(parents=True, exist_ok=True)
+    result.write_csv(out / "history.csv")
+    result.write_summary(out / "summary.json")
+    write_figures([("", result)], out)
+
+
+def _print_result(result, out: Path) -> None:
+    m = result.metrics
+    law = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}[result.controller]
+    print(f"{law} on {result.scenario.name!r}: {result.status.label} - {result.message}")
+    print(
+        f"  LOS < 5 deg after {_fmt(m['los_below_5deg_after_s'])} s, < 1 deg after "
+        f"{_fmt(m['los_below_1deg_after_s'])} s; range within 10 m of R_d after "
+        f"{_fmt(m['range_within_10m_after_s'])} s (min {_fmt(m['min_range_m'])} m)"
+    )
+    print(
+        f"  peak alpha {_fmt(m['peak_alpha_deg'])} deg, |beta| {_fmt(m['peak_abs_beta_deg'])} deg, "
+        f"load {_fmt(m['peak_load_factor_g'])} g; simulated in {result.wall_time_s * 1e3:.1f} ms"
+    )
+    print(f"  wrote {out}/")
+
+
+def _fmt(value) -> str:
+    return "never" if value is None or value != value else f"{value:.2f}"
+
+
+def _progress() -> bool:
+    return sys.stderr.isatty()
+
+
+def _cmd_run(args) -> int:
+    from smigc.scenario import load_scenario
+    from smigc.sim import simulate
+
+    scenario = load_scenario(args.scenario)
+    if args.controller:
+        scenario = scenario.with_controller(args.controller)
+    result = simulate(scenario, progress=_progress())
+    out = Path(args.out) if args.out else _default_out(scenario, scenario.controller.kind)
+    _write_run(result, out)
+    _print_result(result, out)
+    return 0
+
+
+METRIC_ROWS = (
+    ("status", None),
+    ("tuning parameters", None),
+    ("initial LOS error [deg]", "initial_los_error_deg"),
+    ("LOS < 5 deg after [s]", "los_below_5deg_after_s"),
+    ("LOS < 1 deg after [s]", "los_below_1deg_after_s"),
+    ("LOS < 0.2 deg after [s]", "los_below_0p2deg_after_s"),
+    ("range within R_d +- 10 m after [s]", "range_within_10m_after_s"),
+    ("minimum range [m]", "min_range_m"),
+    ("peak alpha [deg]", "peak_alpha_deg"),
+    ("peak abs beta [deg]", "peak_abs_beta_deg"),
+    ("peak load factor [g]", "peak_load_factor_g"),
+    ("time at surface limits [s]", "time_at_surface_limits_s"),
+    ("command reversals [1/s]", "command_reversals_per_s"),
+    ("command reversals after 20 s [1/s]", "command_reversals_per_s_after_20s"),
+    ("max LOS error after 20 s [deg]", "max_los_error_after_20s_deg"),
+)
+
+
+def metrics_table(results) -> str:
+    """Markdown table of the metrics of several results, one column per law."""
+    names = [{"smigc": "SMIGC", "ppg-di": "PPG/DI"}[r.controller] for r in results]
+    lines = ["| metric | " + " | ".join(names) + " |", "|---|" + "---:|" * len(results)]
+    for title, key in METRIC_ROWS:
+        if key is None:
+            cells = [r.status.label if title == "status" else str(r.tuning_parameters) for r in results]
+        else:
+            cells = [_fmt(r.metrics[key]) for r in results]
+        lines.append(f"| {title} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _cmd_compare(args) -> int:
+    import json
+
+    from smigc.plots import write_figures
+    from smigc.result import _jsonable
+    from smigc.scenario import load_scenario
+    from smigc.sim import simulate
+
+    scenario = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else _default_out(scenario, "compare")
+    results = []
+    for kind in ("ppg-di", "smigc"):
+        result = simulate(scenario.with_controller(kind), progress=_progress())
+        sub = out / kind
+        sub.mkdir(parents=True, exist_ok=True)
+        result.write_csv(sub / "history.csv")
+        result.write_summary(sub / "summary.json")
+        results.append(result)
+        _print_result(result, sub)
+    write_figures([("a) ", results[0]), ("b) ", results[1])], out)
+    table = metrics_table(results)
+    (out / "metrics.md").write_text(f"# {scenario.name}: PPG/DI vs SMIGC\n\n" + table)
+    (out / "summary.json").write_text(
+        json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
+    )
+    print(table)
+    print(f"wrote {out}/")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="smigc", description="Integrated guidance and control of a chasing F-16 (SMIGC vs PPG/DI).")
     parser.add_argument("--version", action="version", version=f"smigc {__version__}")
@@ -62,6 +176,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tables", choices=("textbook", "aerobench"), default="textbook")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_cmd_trim)
+
+    p = sub.add_parser("run", help="fly one engagement and write history.csv, summary.json and Figures 2-5")
+    p.add_argument("scenario", nargs="?", default="paper", help="preset name (paper) or a TOML file")
+    p.add_argument("--controller", choices=("smigc", "ppg-di"), help="override the scenario's law")
+    p.add_argument("--out", help="output folder (default out/<scenario>-<controller>)")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("compare", help="fly PPG/DI and SMIGC on one scenario, figures side by side")
+    p.add_argument("scenario", nargs="?", default="paper", help="preset name (paper) or a TOML file")
+    p.add_argument("--out", help="output folder (default out/<scenario>-compare)")
+    p.set_defaults(func=_cmd_compare)
     return parser
 
 

@@ -13,7 +13,7 @@ from numba import njit
 _CACHE = True
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, inline="always")
 def wind_axis_angles(x, xd):
     """Flight-path angle, heading, wind bank and their rates from a state and its derivative.
 
@@ -26,9 +26,10 @@ def wind_axis_angles(x, xd):
     Returns
     -------
     tuple
-        (gamma, lam, mu, gamma_dot, lam_dot_cos_gamma, mu_dot), rad and rad/s.
+        (gamma, lam, mu, gamma_dot, lam_dot_cos_gamma, mu_dot), rad and rad/s, then
+        (cos gamma, sin gamma, cos lam, sin lam, cos mu, sin mu) so that callers need
+        not evaluate them again.
     """
-    vt = x[0]
     alpha = x[1]
     beta = x[2]
     phi = x[3]
@@ -39,44 +40,52 @@ def wind_axis_angles(x, xd):
     v_n = xd[9]
     v_e = xd[10]
     v_up = xd[11]
-    sg = v_up / vt
-    if sg > 1.0:
-        sg = 1.0
-    elif sg < -1.0:
-        sg = -1.0
-    gamma = math.asin(sg)
+    v_h = math.sqrt(v_n * v_n + v_e * v_e)
+    v = math.sqrt(v_h * v_h + v_up * v_up)
+    sg = v_up / v
+    cg = v_h / v
+    gamma = math.atan2(v_up, v_h)
     lam = math.atan2(v_e, v_n)
+    if v_h > 0.0:
+        cl = v_n / v_h
+        sl = v_e / v_h
+    else:
+        cl = 1.0
+        sl = 0.0
 
     ca, sa = math.cos(alpha), math.sin(alpha)
     cb, sb = math.cos(beta), math.sin(beta)
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
-    # mu needs only the third column of C_bn (body from NED), which psi does not enter.
+    # mu needs only the third column of C_bn (body from NED), which psi does not enter;
+    # C_wb rows: [ca*cb, sb, sa*cb], [-ca*sb, cb, -sa*sb], [-sa, 0, ca].
     b13 = -st
     b23 = sf * ct
     b33 = cf * ct
-    # C_wb rows: [ca*cb, sb, sa*cb], [-ca*sb, cb, -sa*sb], [-sa, 0, ca]
     w23 = -ca * sb * b13 + cb * b23 - sa * sb * b33
     w33 = -sa * b13 + ca * b33
     mu = math.atan2(w23, w33)
+    hyp = math.sqrt(w23 * w23 + w33 * w33)
+    cm = w33 / hyp
+    sm = w23 / hyp
 
     alpha_dot = xd[1]
     beta_dot = xd[2]
     p_w = ca * cb * p + sb * q + sa * cb * r - alpha_dot * sb
     q_w = -ca * sb * p + cb * q - sa * sb * r - alpha_dot * cb
     r_w = -sa * p + ca * r + beta_dot
-    cm, sm = math.cos(mu), math.sin(mu)
     gamma_dot = q_w * cm - r_w * sm
     lam_dot_cg = q_w * sm + r_w * cm
-    mu_dot = p_w + math.tan(gamma) * lam_dot_cg
-    return gamma, lam, mu, gamma_dot, lam_dot_cg, mu_dot
+    mu_dot = p_w + sg / cg * lam_dot_cg
+    return gamma, lam, mu, gamma_dot, lam_dot_cg, mu_dot, cg, sg, cl, sl, cm, sm
 
 
-@njit(cache=_CACHE)
-def to_velocity_axes(gamma, lam, vn, ve, vd):
-    """Rotate an NED vector into velocity axes C_vn = R2(gamma) R3(lambda) (no bank)."""
-    cg, sg = math.cos(gamma), math.sin(gamma)
-    cl, sl = math.cos(lam), math.sin(lam)
+@njit(cache=_CACHE, inline="always")
+def to_velocity_axes(cg, sg, cl, sl, vn, ve, vd):
+    """Rotate an NED vector into velocity axes C_vn = R2(gamma) R3(lambda) (no bank).
+
+    Takes cos and sin of the flight-path angle gamma and heading lambda.
+    """
     x = cg * cl * vn + cg * sl * ve - sg * vd
     y = -sl * vn + cl * ve
     z = sg * cl * vn + sg * sl * ve + cg * vd

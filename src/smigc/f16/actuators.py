@@ -30,7 +30,7 @@ def clip(value, lo, hi):
     return value
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, inline="always")
 def actuator_rate(delta, cmd, bandwidth, rate_limit, position_limit):
     """d(delta)/dt in deg/s of one surface at ``delta`` deg chasing command ``cmd`` deg.
 

@@ -68,9 +68,10 @@ N_STATES = 13
 N_CONTROLS = 4
 
 _CACHE = True
+_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def _cell(x, x0, dx, n):
     """Cell index (clamped to the edge cells) and unclamped fraction (data README 5).
 
@@ -86,13 +87,13 @@ def _cell(x, x0, dx, n):
     return k, s - k
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def _interp1(T, off, ncols, col, k, t):
     """Linear interpolation/extrapolation in column ``col`` of a row-major table."""
     return (1.0 - t) * T[off + k * ncols + col] + t * T[off + (k + 1) * ncols + col]
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def _interp2(T, off, ncols, k, t, j, u):
     """Bilinear interpolation/extrapolation of a row-major table at cell (k, j)."""
     i0 = off + k * ncols + j
@@ -100,7 +101,7 @@ def _interp2(T, off, ncols, k, t, j, u):
     return (1.0 - t) * (1.0 - u) * T[i0] + t * (1.0 - u) * T[i1] + (1.0 - t) * u * T[i0 + 1] + t * u * T[i1 + 1]
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def air_data(vt, alt):
     """Mach number and dynamic pressure (lbf/ft^2) at speed ``vt`` ft/s, altitude ``alt`` ft."""
     tfac = 1.0 - 0.703e-5 * alt
@@ -111,7 +112,7 @@ def air_data(vt, alt):
     return mach, qbar
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def throttle_gearing(throttle):
     """Commanded power in percent from throttle 0..1 (data README section 4)."""
     if throttle <= 0.77:
@@ -119,7 +120,7 @@ def throttle_gearing(throttle):
     return 217.38 * throttle - 117.38
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def _rtau(dp):
     if dp <= 25.0:
         return 1.0
@@ -128,7 +129,7 @@ def _rtau(dp):
     return 1.9 - 0.036 * dp
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def power_dot(power, power_cmd):
     """Engine power-lag derivative, %/s, from actual and commanded power in percent."""
     if power_cmd >= 50.0:
@@ -146,7 +147,7 @@ def power_dot(power, power_cmd):
     return rate * (target - power)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def thrust_levels(alt, mach, T):
     """Idle, military and maximum thrust (lbf) at altitude ``alt`` ft and ``mach``."""
     h = alt if alt >= 0.0 else 0.01
@@ -158,7 +159,7 @@ def thrust_levels(alt, mach, T):
     return t_idle, t_mil, t_max
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def thrust(power, alt, mach, T):
     """Engine thrust in lbf along body +x at ``power`` percent (data README section 4)."""
     t_idle, t_mil, t_max = thrust_levels(alt, mach, T)
@@ -167,7 +168,7 @@ def thrust(power, alt, mach, T):
     return t_mil + (t_max - t_mil) * (power - 50.0) * 0.02
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
     """Total body-axis force and moment coefficients (data README section 6).
 
@@ -226,13 +227,24 @@ def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
     return cxt, cyt, czt, clt, cmt, cnt
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH)
 def xdot_full(x, u, xcg, T, xd):
     """State derivative into ``xd`` (13); returns (qbar, mach, thrust, CX, CY, CZ).
 
     The returned air data and force coefficients let the controllers reuse this one
     evaluation instead of looking the tables up again.
     """
+    return _xdot_impl(x, u[0], u[1], u[2], u[3], xcg, T, xd)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH)
+def xdot_controls(x, throttle, el, ail, rdr, xcg, T, xd):
+    """:func:`xdot_full` with the four controls as scalars (no control vector needed)."""
+    return _xdot_impl(x, throttle, el, ail, rdr, xcg, T, xd)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def _xdot_impl(x, throttle, el, ail, rdr, xcg, T, xd):
     vt = x[0]
     alpha = x[1]
     beta = x[2]
@@ -244,10 +256,6 @@ def xdot_full(x, u, xcg, T, xd):
     r = x[8]
     alt = x[11]
     power = x[12]
-    throttle = u[0]
-    el = u[1]
-    ail = u[2]
-    rdr = u[3]
 
     mach, qbar = air_data(vt, alt)
     power_cmd = throttle_gearing(throttle)
@@ -307,20 +315,20 @@ def xdot_full(x, u, xcg, T, xd):
     return qbar, mach, t, cxt, cyt, czt
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH)
 def xdot(x, u, xcg, T, xd):
     """State derivative of one state ``x`` (13) under control ``u`` (4), written to ``xd``."""
-    xdot_full(x, u, xcg, T, xd)
+    _xdot_impl(x, u[0], u[1], u[2], u[3], xcg, T, xd)
 
 
-@njit(cache=_CACHE, parallel=True)
+@njit(cache=_CACHE, fastmath=_FASTMATH, parallel=True)
 def xdot_batch(X, U, xcg, T, XD):
     """Row-wise :func:`xdot` over ``X`` (N, 13) and ``U`` (N, 4) into ``XD`` (N, 13)."""
     for i in prange(X.shape[0]):
-        xdot_full(X[i], U[i], xcg, T, XD[i])
+        _xdot_impl(X[i], U[i, 0], U[i, 1], U[i, 2], U[i, 3], xcg, T, XD[i])
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def moment_control_jacobian(x, el, xcg, T, B):
     """Jacobian of (p, q, r)-dot (rad/s^2) w.r.t. (aileron, elevator, rudder) in deg, into ``B``.
 
@@ -356,14 +364,28 @@ def moment_control_jacobian(x, el, xcg, T, B):
     B[2, 2] = qsb * (C4 * dcl_dr + C9 * dcn_dr)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def lift_coefficient(vt, alpha, beta, q, el, T):
-    """Lift coefficient C_L = -CZ cos(alpha) + CX sin(alpha) (method.md), q-damping included."""
-    cxt, _, czt, _, _, _ = aero_coefficients(vt, alpha, beta, 0.0, q, 0.0, el, 0.0, 0.0, XCG_REF, T)
+    """Lift coefficient C_L = -CZ cos(alpha) + CX sin(alpha) (method.md), q-damping included.
+
+    Looks up only the CX, CZ and their damping tables (the same values as
+    :func:`aero_coefficients` gives for CX and CZ).
+    """
+    a = alpha * RTOD
+    b = beta * RTOD
+    ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
+    ke, te = _cell(el, DE0_DEG, DDE_DEG, N_DE)
+    cq = CBAR_FT * q * (0.5 / vt)
+    cxt = _interp2(T, OFF_CX, N_DE, ka, ta, ke, te) + cq * _interp1(T, OFF_DAMP, 9, 0, ka, ta)
+    czt = (
+        _interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2)
+        - 0.19 * (el / 25.0)
+        + cq * _interp1(T, OFF_DAMP, 9, 3, ka, ta)
+    )
     return -czt * math.cos(alpha) + cxt * math.sin(alpha)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def lift_curve_slope(vt, alpha, beta, q, el, T):
     """dC_L/dalpha per rad by a central difference (0.01 deg steps) on the tables."""
     h = 0.01 / RTOD

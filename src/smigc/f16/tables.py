@@ -9,7 +9,7 @@ argument and a table set (textbook or AeroBench lineage) is just another vector.
 from __future__ import annotations
 
 import json
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib import resources
 
 import numpy as np
@@ -74,7 +74,7 @@ def raw_data() -> dict:
     return json.loads(text)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _packed(table_set: str) -> np.ndarray:
     data = raw_data()
     tables = {name: np.asarray(data["tables"][name]["values"], dtype=np.float64) for name, _ in _LAYOUT}

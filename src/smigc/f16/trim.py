@@ -19,7 +19,12 @@ from smigc.f16 import kernels
 from smigc.f16.model import check_xcg
 from smigc.f16.tables import packed_tables
 
-LIMITS = {"throttle": (0.0, 1.0), "elevator_deg": (-25.0, 25.0), "aileron_deg": (-21.5, 21.5), "rudder_deg": (-30.0, 30.0)}
+LIMITS = {
+    "throttle": (0.0, 1.0),
+    "elevator_deg": (-25.0, 25.0),
+    "aileron_deg": (-21.5, 21.5),
+    "rudder_deg": (-30.0, 30.0),
+}
 ALPHA_TABLE_DEG = (-10.0, 45.0)
 BETA_TABLE_DEG = 30.0
 RESIDUAL_TOL = 1e-9

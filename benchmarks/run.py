@@ -1,0 +1,226 @@
+"""Run the smigc benchmarks: ``python benchmarks/run.py [--quick] [--only NAME[,NAME]]``.
+
+Every ``benchmarks/bench_*.py`` module is imported and registers its sections (see
+``harness.py``). The selected sections run in registration order; the results are printed
+as a Markdown table (best of several repeats, median alongside, ratios measured in this
+same run) and written to ``benchmarks/results.json`` (or ``--json PATH``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import hashlib
+import importlib
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))
+
+from harness import SECTIONS, Context, Row  # noqa: E402
+
+# Source files whose content hash goes into results.json: the tree is edited concurrently,
+# so this says exactly which version of the model was measured.
+FINGERPRINT_FILES = ("src/smigc/f16/kernels.py", "src/smigc/f16/model.py", "src/smigc/f16/tables.py")
+
+
+def load_sections() -> None:
+    for path in sorted(HERE.glob("bench_*.py")):
+        importlib.import_module(path.stem)
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def _loadavg() -> str:
+    try:
+        return " ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
+
+
+def _git(*args: str) -> str:
+    try:
+        out = subprocess.run(["git", *args], cwd=HERE.parent, capture_output=True, text=True, timeout=10)
+        return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def machine_facts() -> dict:
+    import numba
+    import numpy
+
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # no parallel function has run yet
+        layer = "not initialised"
+    try:
+        affinity = len(os.sched_getaffinity(0))
+    except AttributeError:
+        affinity = None
+    dirty = _git("status", "--porcelain", "--", "src")
+    fingerprint = {}
+    for rel in FINGERPRINT_FILES:
+        try:
+            fingerprint[rel] = hashlib.sha256((HERE.parent / rel).read_bytes()).hexdigest()[:12]
+        except OSError:
+            fingerprint[rel] = None
+    return {
+        "nproc": os.cpu_count(),
+        "cpus_usable": affinity,
+        "cpu_model": _cpu_model(),
+        "numba_threads": numba.get_num_threads(),
+        "numba_num_threads_config": numba.config.NUMBA_NUM_THREADS,
+        "numba_threading_layer": layer,
+        "numba_version": numba.__version__,
+        "numpy_version": numpy.__version__,
+        "python_version": platform.python_version(),
+        "platform": platform.platform(),
+        "git_commit": _git("rev-parse", "--short", "HEAD"),
+        "src_modified_files": len(dirty.splitlines()) if dirty else 0,
+        "src_git_status": dirty.splitlines() if dirty else [],
+        "sha256_12": fingerprint,
+    }
+
+
+def _fmt(v: float | None) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float) and (math.isnan(v) or math.isinf(v)):
+        return str(v)
+    a = abs(v)
+    if a != 0 and (a < 1e-3 or a >= 1e6):
+        return f"{v:.2e}"
+    if a >= 100:
+        return f"{v:.1f}"
+    return f"{v:.3g}"
+
+
+def markdown_table(rows: list[Row]) -> str:
+    head = "| section | metric | best | median | unit | target | pass | ratio (same run) | note |"
+    sep = "|---|---|---:|---:|---|---:|:---:|---|---|"
+    lines = [head, sep]
+    for r in rows:
+        passed = {True: "yes", False: "**NO**", None: ""}[r.passed]
+        target = f"<= {_fmt(r.target)}" if r.target is not None else ""
+        ratio = f"{_fmt(r.ratio)} ({r.ratio_desc})" if r.ratio is not None else ""
+        reps = f" (n={r.repeats})" if r.repeats else ""
+        median = _fmt(r.median) + reps if r.median is not None else ""
+        cells = [r.section, r.metric, _fmt(r.value), median, r.unit, target, passed, ratio, r.note]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    load_sections()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="fewer evaluations and repeats (a smoke run)")
+    ap.add_argument(
+        "--only",
+        action="append",
+        metavar="NAME",
+        help="run only these sections (repeatable or comma-separated). Sections:\n"
+        + "\n".join(f"  {s.name}: {s.description}" for s in SECTIONS.values()),
+    )
+    ap.add_argument("--json", type=Path, default=HERE / "results.json", help="where to write the results")
+    ap.add_argument("--seed", type=int, default=Context.seed, help="seed of the random test states")
+    ap.add_argument("--strict", action="store_true", help="exit 2 if a row misses its target")
+    ap.add_argument("--list", action="store_true", help="list the sections and exit")
+    args = ap.parse_args(argv)
+
+    if args.list:
+        for s in SECTIONS.values():
+            print(f"{s.name}: {s.description}")
+        return 0
+
+    names = list(SECTIONS)
+    if args.only:
+        wanted = [n.strip() for item in args.only for n in item.split(",") if n.strip()]
+        unknown = [n for n in wanted if n not in SECTIONS]
+        if unknown:
+            ap.error(f"unknown section(s) {', '.join(unknown)}; known: {', '.join(SECTIONS)}")
+        names = [n for n in names if n in wanted]
+
+    ctx = Context(quick=args.quick, seed=args.seed)
+    load_before = _loadavg()
+    rows: list[Row] = []
+    sections_out = {}
+    failed = []
+    t_start = time.perf_counter()
+    for name in names:
+        print(f"running {name} ...", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        try:
+            sec_rows = SECTIONS[name].fn(ctx)
+        except Exception as exc:  # report and carry on with the other sections
+            failed.append(name)
+            sections_out[name] = {"error": f"{type(exc).__name__}: {exc}"}
+            print(f"  {name} FAILED: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+            continue
+        elapsed = time.perf_counter() - t0
+        rows.extend(sec_rows)
+        sections_out[name] = {
+            "description": SECTIONS[name].description,
+            "elapsed_s": elapsed,
+            "rows": [r.to_dict() for r in sec_rows],
+        }
+        print(f"  done in {elapsed:.1f} s", file=sys.stderr, flush=True)
+
+    facts = machine_facts()
+    facts["loadavg_before"] = load_before
+    facts["loadavg_after"] = _loadavg()
+
+    print("## smigc benchmarks" + (" (--quick)" if args.quick else ""))
+    print()
+    print(
+        f"- machine: nproc {facts['nproc']} (usable {facts['cpus_usable']}), {facts['cpu_model']}; "
+        f"load avg before/after: {facts['loadavg_before']} / {facts['loadavg_after']}"
+    )
+    print(
+        f"- numba {facts['numba_version']} ({facts['numba_threads']} threads, "
+        f"NUMBA_NUM_THREADS {facts['numba_num_threads_config']}, layer {facts['numba_threading_layer']}), "
+        f"numpy {facts['numpy_version']}, Python {facts['python_version']}"
+    )
+    print(f"- git {facts['git_commit']}, {facts['src_modified_files']} modified file(s) under src/")
+    print("- timings: best of n repeats (median alongside); ratios are between figures of this run")
+    print()
+    print(markdown_table(rows))
+    if failed:
+        print(f"\nFAILED sections: {', '.join(failed)}")
+
+    result = {
+        "timestamp": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "command": " ".join([Path(sys.executable).name, *sys.argv]),
+        "quick": args.quick,
+        "seed": args.seed,
+        "total_s": time.perf_counter() - t_start,
+        "machine": facts,
+        "sections": sections_out,
+    }
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(result, indent=2, allow_nan=True) + "\n")
+    print(f"\nwrote {args.json}", file=sys.stderr)
+    if failed:
+        return 1
+    missed = [r for r in rows if r.passed is False]
+    return 2 if (args.strict and missed) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,422 @@
+"""The compiled engagement loop: the only code that advances time.
+
+State vector ``S`` (``S_SIZE``): the chaser's 13 model states, surface positions
+(elevator, aileron, rudder, deg), the target (north ft, east ft, altitude ft, heading rad).
+Parameters ``P`` (``P_SIZE``, indices ``P_*``) in model units; see :mod:`smigc.sim` for
+how a scenario packs them. Fixed-step RK4, integer step counting (t = k dt), the
+controller sampled at the step start and held (zero-order hold) over the step.
+
+A run records one history row per step (model units, channels ``H_*``) when ``hist`` has
+rows, and always accumulates the metrics ``M`` online, so a batch without histories gives
+the same metrics as a single run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from smigc.control import common as cc
+from smigc.control.ppg_di import ppg_di_step
+from smigc.control.range_keeper import range_keeper_throttle
+from smigc.control.smigc import smigc_step
+from smigc.f16 import kernels
+from smigc.f16.actuators import actuator_rate, clip
+from smigc.targets import target_derivative
+
+_CACHE = True
+
+S_SIZE = 20
+S_SURF = 13
+S_TGT = 16
+
+(
+    P_DT,
+    P_XCG,
+    P_CONTROLLER,
+    P_ACTUATORS,
+    P_TGT_SPEED,
+    P_TGT_GAMMA,
+    P_TGT_KIND,
+    P_TGT_RATE,
+    P_TGT_START,
+    P_TGT_PERIOD,
+    P_RD,
+    P_KR,
+    P_KV,
+    P_AD,
+    P_DVMIN,
+    P_DVMAX,
+    P_SM_OMEGA,
+    P_SM_K,
+    P_SM_ZETA,
+    P_SM_FLOOR,
+    P_SM_FULLJ,
+    P_PD_N,
+    P_PD_KS0,
+    P_PD_KS1,
+    P_PD_KS2,
+    P_PD_KF0,
+    P_PD_KF1,
+    P_PD_KF2,
+    P_PD_ALO,
+    P_PD_AHI,
+    P_ALPHA_MAX,
+    P_ALPHA_MIN,
+    P_BETA_MAX,
+    P_VMIN,
+    P_CHATTER_START,
+    P_COLLISION,
+    P_REV_RATE,
+    P_N_STEPS,
+) = range(38)
+P_SIZE = 38
+
+CONTROLLER_SMIGC = 0
+CONTROLLER_PPGDI = 1
+
+STATUS_RUNNING = -1
+STATUS_COMPLETED = 0
+STATUS_ALPHA = 1
+STATUS_BETA = 2
+STATUS_SPEED = 3
+STATUS_GROUND = 4
+STATUS_SINGULAR = 5
+STATUS_NONFINITE = 6
+STATUS_PITCH = 7
+STATUS_COLLISION = 8
+
+(
+    H_TIME,
+    H_NORTH,
+    H_EAST,
+    H_ALT,
+    H_TNORTH,
+    H_TEAST,
+    H_TALT,
+    H_SPEED,
+    H_RANGE,
+    H_LOS,
+    H_ALPHA,
+    H_BETA,
+    H_ROLL,
+    H_PITCH,
+    H_YAW,
+    H_BANK,
+    H_GAMMA,
+    H_HEADING,
+    H_P,
+    H_Q,
+    H_R,
+    H_LOAD,
+    H_EL,
+    H_AIL,
+    H_RUD,
+    H_EL_CMD,
+    H_AIL_CMD,
+    H_RUD_CMD,
+    H_THROTTLE,
+    H_POWER,
+    H_THRUST,
+    H_SIGMA1,
+    H_SIGMA2,
+    H_SIGMA3,
+    H_ALPHA_CMD,
+    H_MU_CMD,
+    H_TGT_HEADING,
+) = range(37)
+H_SIZE = 37
+
+(
+    M_LAST_BAD_LOS5,
+    M_LAST_BAD_LOS1,
+    M_LAST_BAD_RANGE,
+    M_MIN_RANGE,
+    M_MAX_ALPHA,
+    M_MIN_ALPHA,
+    M_MAX_ABS_BETA,
+    M_MAX_LOAD,
+    M_MIN_LOAD,
+    M_STEPS_AT_LIMIT,
+    M_REVERSALS,
+    M_LATE_REVERSALS,
+    M_ROWS,
+    M_STATUS,
+    M_INITIAL_LOS,
+    M_MAX_LATE_LOS,
+    M_FINAL_LOS,
+    M_FINAL_RANGE,
+    M_STOP_TIME,
+    M_SIGN_EL,
+    M_SIGN_AIL,
+    M_SIGN_RUD,
+    M_PREV_EL,
+    M_PREV_AIL,
+    M_PREV_RUD,
+    M_LAST_BAD_LOS02,
+) = range(26)
+M_SIZE = 26
+
+C_SIGMA_MAX = 0
+C_INITIALIZED = 3
+C_THROTTLE = 4
+C_SIZE = 5
+
+POSITION_LIMITS = np.array([25.0, 21.5, 30.0])
+RATE_LIMITS = np.array([60.0, 80.0, 120.0])
+
+
+@njit(cache=_CACHE)
+def init_metrics(M):
+    """Reset the online metrics."""
+    M[:] = 0.0
+    M[M_LAST_BAD_LOS5] = -1.0
+    M[M_LAST_BAD_LOS1] = -1.0
+    M[M_LAST_BAD_LOS02] = -1.0
+    M[M_LAST_BAD_RANGE] = -1.0
+    M[M_MIN_RANGE] = np.inf
+    M[M_MAX_ALPHA] = -np.inf
+    M[M_MIN_ALPHA] = np.inf
+    M[M_MAX_LOAD] = -np.inf
+    M[M_MIN_LOAD] = np.inf
+    M[M_MAX_ABS_BETA] = 0.0
+    M[M_STATUS] = STATUS_RUNNING
+    M[M_STOP_TIME] = np.nan
+
+
+@njit(cache=_CACHE, inline="always")
+def derivatives(S, cmd_surf, throttle, P, T, t, dS):
+    """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
+    kernels._xdot_impl(S[:13], throttle, S[S_SURF], S[S_SURF + 1], S[S_SURF + 2], P[P_XCG], T, dS[:13])
+    if P[P_ACTUATORS] > 0.5:
+        for i in range(3):
+            dS[S_SURF + i] = actuator_rate(S[S_SURF + i], cmd_surf[i], 20.2, RATE_LIMITS[i], POSITION_LIMITS[i])
+    else:
+        for i in range(3):
+            dS[S_SURF + i] = 0.0
+    target_derivative(
+        S[S_TGT:],
+        P[P_TGT_SPEED],
+        P[P_TGT_GAMMA],
+        int(P[P_TGT_KIND]),
+        P[P_TGT_RATE],
+        P[P_TGT_START],
+        P[P_TGT_PERIOD],
+        t,
+        dS[S_TGT:],
+    )
+
+
+@njit(cache=_CACHE)
+def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work):
+    """Advance ``S`` in place by one RK4 step; ``work`` is (5, S_SIZE) scratch."""
+    k1 = work[0]
+    k2 = work[1]
+    k3 = work[2]
+    k4 = work[3]
+    tmp = work[4]
+    n = S.shape[0]
+    derivatives(S, cmd_surf, throttle, P, T, t, k1)
+    for i in range(n):
+        tmp[i] = S[i] + 0.5 * dt * k1[i]
+    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, k2)
+    for i in range(n):
+        tmp[i] = S[i] + 0.5 * dt * k2[i]
+    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, k3)
+    for i in range(n):
+        tmp[i] = S[i] + dt * k3[i]
+    derivatives(tmp, cmd_surf, throttle, P, T, t + dt, k4)
+    for i in range(n):
+        S[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    if P[P_ACTUATORS] > 0.5:
+        for i in range(3):
+            S[S_SURF + i] = clip(S[S_SURF + i], -POSITION_LIMITS[i], POSITION_LIMITS[i])
+
+
+@njit(cache=_CACHE)
+def _state_status(S, P):
+    for i in range(S.shape[0]):
+        if not math.isfinite(S[i]):
+            return STATUS_NONFINITE
+    if S[1] > P[P_ALPHA_MAX] or S[1] < P[P_ALPHA_MIN]:
+        return STATUS_ALPHA
+    if abs(S[2]) > P[P_BETA_MAX]:
+        return STATUS_BETA
+    if S[0] < P[P_VMIN]:
+        return STATUS_SPEED
+    if S[11] < 0.0:
+        return STATUS_GROUND
+    if abs(math.cos(S[4])) < 1e-6:
+        return STATUS_PITCH
+    return STATUS_RUNNING
+
+
+@njit(cache=_CACHE)
+def _update_metrics(M, t, los, rng, alpha, beta, load, cmd, P):
+    """Fold one recorded step into the online metrics; ``cmd`` are the surface commands (deg)."""
+    d2r = math.pi / 180.0
+    if los >= 5.0 * d2r:
+        M[M_LAST_BAD_LOS5] = t
+    if los >= 1.0 * d2r:
+        M[M_LAST_BAD_LOS1] = t
+    if los >= 0.2 * d2r:
+        M[M_LAST_BAD_LOS02] = t
+    if abs(rng - P[P_RD]) > 10.0 / 0.3048:
+        M[M_LAST_BAD_RANGE] = t
+    M[M_MIN_RANGE] = min(M[M_MIN_RANGE], rng)
+    M[M_MAX_ALPHA] = max(M[M_MAX_ALPHA], alpha)
+    M[M_MIN_ALPHA] = min(M[M_MIN_ALPHA], alpha)
+    M[M_MAX_ABS_BETA] = max(M[M_MAX_ABS_BETA], abs(beta))
+    M[M_MAX_LOAD] = max(M[M_MAX_LOAD], load)
+    M[M_MIN_LOAD] = min(M[M_MIN_LOAD], load)
+    at_limit = False
+    for i in range(3):
+        if abs(cmd[i]) >= POSITION_LIMITS[i] - 1e-9:
+            at_limit = True
+    if at_limit:
+        M[M_STEPS_AT_LIMIT] += 1.0
+    late = t >= P[P_CHATTER_START]
+    if late:
+        M[M_MAX_LATE_LOS] = max(M[M_MAX_LATE_LOS], los)
+    if M[M_ROWS] == 0:
+        M[M_INITIAL_LOS] = los
+    else:
+        threshold = P[P_REV_RATE] * P[P_DT]
+        for i in range(3):
+            d = cmd[i] - M[M_PREV_EL + i]
+            if abs(d) > threshold:
+                s = 1.0 if d > 0.0 else -1.0
+                if M[M_SIGN_EL + i] != 0.0 and s != M[M_SIGN_EL + i]:
+                    M[M_REVERSALS] += 1.0
+                    if late:
+                        M[M_LATE_REVERSALS] += 1.0
+                M[M_SIGN_EL + i] = s
+    for i in range(3):
+        M[M_PREV_EL + i] = cmd[i]
+    M[M_FINAL_LOS] = los
+    M[M_FINAL_RANGE] = rng
+    M[M_ROWS] += 1.0
+
+
+@njit(cache=_CACHE)
+def run_steps(S, C, P, T, M, k0, k1, hist):
+    """Fly steps ``k0`` .. ``k1 - 1`` (step ``n_steps`` only records); returns the status.
+
+    ``hist`` is (rows, H_SIZE); row k is written when it has more than k rows. The
+    metrics ``M`` record the status and stop time when a stop condition is met.
+    """
+    n_steps = int(P[P_N_STEPS])
+    dt = P[P_DT]
+    xd = np.empty(13)
+    ctx = np.empty(cc.CTX_SIZE)
+    Bf = np.empty((3, 3))
+    cmd = np.empty(3)
+    sigma = np.zeros(3)
+    guide = np.full(3, np.nan)
+    surf_cmd = np.empty(3)
+    work = np.empty((5, S.shape[0]))
+    scratch = np.empty((6, 3, 3))
+    record = hist.shape[0] > 0
+    for k in range(k0, k1):
+        t = k * dt
+        status = _state_status(S, P)
+        if status == STATUS_RUNNING:
+            cc.engagement_context(
+                S[:13], S[S_SURF : S_SURF + 3], C[C_THROTTLE], S[S_TGT:], P[P_TGT_SPEED], P[P_TGT_GAMMA],
+                P[P_XCG], T, xd, ctx, Bf,
+            )
+            if ctx[cc.I_RANGE] < P[P_COLLISION]:
+                status = STATUS_COLLISION
+        if status == STATUS_RUNNING:
+            if int(P[P_CONTROLLER]) == CONTROLLER_SMIGC:
+                ok = smigc_step(
+                    ctx, Bf, P[P_SM_OMEGA], P[P_SM_K], P[P_SM_ZETA], P[P_SM_FLOOR], P[P_SM_FULLJ],
+                    C[C_SIGMA_MAX : C_SIGMA_MAX + 3], C[C_INITIALIZED] > 0.5, cmd, sigma, scratch,
+                )
+            else:
+                ok = ppg_di_step(
+                    ctx, Bf, P[P_PD_N], P[P_PD_KS0], P[P_PD_KS1], P[P_PD_KS2], P[P_PD_KF0], P[P_PD_KF1],
+                    P[P_PD_KF2], P[P_PD_ALO], P[P_PD_AHI], T, cmd, guide, scratch,
+                )
+            C[C_INITIALIZED] = 1.0
+            if not ok:
+                status = STATUS_SINGULAR
+            else:
+                for i in range(3):
+                    if not math.isfinite(cmd[i]):
+                        status = STATUS_NONFINITE
+                for i in range(cc.CTX_SIZE):
+                    if not math.isfinite(ctx[i]):
+                        status = STATUS_NONFINITE
+        if status != STATUS_RUNNING:
+            M[M_STATUS] = status
+            M[M_STOP_TIME] = t
+            return status
+        throttle = range_keeper_throttle(
+            ctx, P[P_RD], P[P_KR], P[P_KV], P[P_AD], P[P_DVMIN], P[P_DVMAX], T
+        )
+        C[C_THROTTLE] = throttle
+        surf_cmd[0] = clip(cmd[1], -POSITION_LIMITS[0], POSITION_LIMITS[0])
+        surf_cmd[1] = clip(cmd[0], -POSITION_LIMITS[1], POSITION_LIMITS[1])
+        surf_cmd[2] = clip(cmd[2], -POSITION_LIMITS[2], POSITION_LIMITS[2])
+        if P[P_ACTUATORS] <= 0.5:
+            for i in range(3):
+                S[S_SURF + i] = surf_cmd[i]
+        _update_metrics(
+            M, t, ctx[cc.I_LOS_ERR], ctx[cc.I_RANGE], S[1], S[2], ctx[cc.I_LOAD], surf_cmd, P,
+        )
+        if record and k < hist.shape[0]:
+            h = hist[k]
+            h[H_TIME] = t
+            h[H_NORTH] = S[9]
+            h[H_EAST] = S[10]
+            h[H_ALT] = S[11]
+            h[H_TNORTH] = S[S_TGT]
+            h[H_TEAST] = S[S_TGT + 1]
+            h[H_TALT] = S[S_TGT + 2]
+            h[H_SPEED] = S[0]
+            h[H_RANGE] = ctx[cc.I_RANGE]
+            h[H_LOS] = ctx[cc.I_LOS_ERR]
+            h[H_ALPHA] = S[1]
+            h[H_BETA] = S[2]
+            h[H_ROLL] = S[3]
+            h[H_PITCH] = S[4]
+            h[H_YAW] = S[5]
+            h[H_BANK] = ctx[cc.I_MU]
+            h[H_GAMMA] = ctx[cc.I_GAMMA]
+            h[H_HEADING] = ctx[cc.I_LAM]
+            h[H_P] = S[6]
+            h[H_Q] = S[7]
+            h[H_R] = S[8]
+            h[H_LOAD] = ctx[cc.I_LOAD]
+            h[H_EL] = S[S_SURF]
+            h[H_AIL] = S[S_SURF + 1]
+            h[H_RUD] = S[S_SURF + 2]
+            h[H_EL_CMD] = surf_cmd[0]
+            h[H_AIL_CMD] = surf_cmd[1]
+            h[H_RUD_CMD] = surf_cmd[2]
+            h[H_THROTTLE] = throttle
+            h[H_POWER] = S[12]
+            h[H_THRUST] = ctx[cc.I_THRUST]
+            h[H_SIGMA1] = sigma[0]
+            h[H_SIGMA2] = sigma[1]
+            h[H_SIGMA3] = sigma[2]
+            h[H_ALPHA_CMD] = guide[0]
+            h[H_MU_CMD] = guide[2]
+            h[H_TGT_HEADING] = S[S_TGT + 3]
+        if k < n_steps:
+            rk4_step(S, surf_cmd, throttle, P, T, t, dt, work)
+    if k1 > n_steps:
+        M[M_STATUS] = STATUS_COMPLETED
+        return STATUS_COMPLETED
+    return STATUS_RUNNING
+
+
+@njit(cache=_CACHE, parallel=True)
+def run_batch(S, C, P, T, M, k0, k1, hist):
+    """:func:`run_steps` over a leading engagement axis (prange); ``hist`` (N, rows, H_SIZE)."""
+    for e in prange(S.shape[0]):
+        if M[e, M_STATUS] == STATUS_RUNNING:
+            run_steps(S[e], C[e], P[e], T, M[e], k0, k1, hist[e])

@@ -1,0 +1,79 @@
+"""Engagement metrics from the engine's online accumulators (SI and degrees).
+
+The same accumulators run in single and batch runs, so a batch member's metrics equal
+the metrics of the same scenario flown alone.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from smigc import engine as E
+from smigc import units
+
+METRIC_NAMES = (
+    "initial_los_error_deg",
+    "los_below_5deg_after_s",
+    "los_below_1deg_after_s",
+    "los_below_0p2deg_after_s",
+    "range_within_10m_after_s",
+    "min_range_m",
+    "final_range_m",
+    "final_los_error_deg",
+    "max_los_error_after_20s_deg",
+    "peak_alpha_deg",
+    "min_alpha_deg",
+    "peak_abs_beta_deg",
+    "peak_load_factor_g",
+    "min_load_factor_g",
+    "time_at_surface_limits_s",
+    "command_reversals_per_s",
+    "command_reversals_per_s_after_20s",
+    "flown_s",
+    "stop_time_s",
+)
+
+
+def _settle(last_bad: float, final_t: float, dt: float, completed: bool) -> float:
+    """Time after which a condition held to the end: 0 if always, NaN if never/not known."""
+    if last_bad < 0.0:
+        return 0.0
+    if not completed or last_bad >= final_t - 0.5 * dt:
+        return math.nan
+    return round(last_bad + dt, 9)
+
+
+def metrics_from_accumulators(M: np.ndarray, dt: float, chatter_start_s: float) -> dict[str, float]:
+    """Named metrics from one engine metrics vector ``M`` (see :mod:`smigc.engine`)."""
+    rows = int(M[E.M_ROWS])
+    completed = int(M[E.M_STATUS]) == E.STATUS_COMPLETED
+    final_t = (rows - 1) * dt if rows else 0.0
+    flown = rows * dt if not completed else final_t
+    r2d = units.DEG_PER_RAD
+    ft = units.FT_TO_M
+    if rows == 0:
+        return dict.fromkeys(METRIC_NAMES, math.nan) | {"flown_s": 0.0, "stop_time_s": float(M[E.M_STOP_TIME])}
+    late_window = max(final_t - chatter_start_s, 0.0)
+    return {
+        "initial_los_error_deg": M[E.M_INITIAL_LOS] * r2d,
+        "los_below_5deg_after_s": _settle(M[E.M_LAST_BAD_LOS5], final_t, dt, completed),
+        "los_below_1deg_after_s": _settle(M[E.M_LAST_BAD_LOS1], final_t, dt, completed),
+        "los_below_0p2deg_after_s": _settle(M[E.M_LAST_BAD_LOS02], final_t, dt, completed),
+        "range_within_10m_after_s": _settle(M[E.M_LAST_BAD_RANGE], final_t, dt, completed),
+        "min_range_m": M[E.M_MIN_RANGE] * ft,
+        "final_range_m": M[E.M_FINAL_RANGE] * ft,
+        "final_los_error_deg": M[E.M_FINAL_LOS] * r2d,
+        "max_los_error_after_20s_deg": M[E.M_MAX_LATE_LOS] * r2d if final_t >= chatter_start_s else math.nan,
+        "peak_alpha_deg": M[E.M_MAX_ALPHA] * r2d,
+        "min_alpha_deg": M[E.M_MIN_ALPHA] * r2d,
+        "peak_abs_beta_deg": M[E.M_MAX_ABS_BETA] * r2d,
+        "peak_load_factor_g": float(M[E.M_MAX_LOAD]),
+        "min_load_factor_g": float(M[E.M_MIN_LOAD]),
+        "time_at_surface_limits_s": M[E.M_STEPS_AT_LIMIT] * dt,
+        "command_reversals_per_s": M[E.M_REVERSALS] / flown if flown > 0 else math.nan,
+        "command_reversals_per_s_after_20s": M[E.M_LATE_REVERSALS] / late_window if late_window > 0 else math.nan,
+        "flown_s": flown,
+        "stop_time_s": float(M[E.M_STOP_TIME]),
+    }

@@ -1,0 +1,189 @@
+"""Results of an engagement: status, named channels in SI/deg, metrics, provenance."""
+
+from __future__ import annotations
+
+import csv
+import enum
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from smigc import engine as E
+from smigc import units
+
+
+class Status(enum.IntEnum):
+    """Why a run ended. ``COMPLETED`` means it flew its whole duration."""
+
+    RUNNING = E.STATUS_RUNNING
+    COMPLETED = E.STATUS_COMPLETED
+    ALPHA_OUT_OF_TABLES = E.STATUS_ALPHA
+    BETA_OUT_OF_TABLES = E.STATUS_BETA
+    SPEED_TOO_LOW = E.STATUS_SPEED
+    GROUND = E.STATUS_GROUND
+    SINGULAR_CONTROL = E.STATUS_SINGULAR
+    NON_FINITE = E.STATUS_NONFINITE
+    PITCH_SINGULAR = E.STATUS_PITCH
+    COLLISION = E.STATUS_COLLISION
+
+    @property
+    def label(self) -> str:
+        """Lower-case identifier used in files (``"alpha_out_of_tables"``)."""
+        return self.name.lower()
+
+    def describe(self, stop_time_s: float | None, limits: dict) -> str:
+        """A one-line human explanation."""
+        at = f" at t = {stop_time_s:.2f} s" if stop_time_s is not None else ""
+        return {
+            Status.COMPLETED: "flew the whole scenario",
+            Status.RUNNING: "not finished",
+            Status.ALPHA_OUT_OF_TABLES: f"angle of attack left the tables' range "
+            f"({limits['alpha_min_deg']:g}..{limits['alpha_max_deg']:g} deg){at}",
+            Status.BETA_OUT_OF_TABLES: f"sideslip left the tables' +-{limits['beta_max_deg']:g} deg{at}",
+            Status.SPEED_TOO_LOW: f"speed fell below {limits['min_speed_mps']:g} m/s{at}",
+            Status.GROUND: f"the chaser hit the ground{at}",
+            Status.SINGULAR_CONTROL: f"the control matrix became singular{at} (target abeam, or lift slope ~0)",
+            Status.NON_FINITE: f"a state or command became non-finite{at}",
+            Status.PITCH_SINGULAR: f"pitch reached +-90 deg, where the Euler kinematics are singular{at}",
+            Status.COLLISION: f"the chaser reached the target (range below {limits['collision_range_m']:g} m){at}",
+        }[self]
+
+
+_M2FT = units.M_TO_FT
+_R2D = units.DEG_PER_RAD
+_FT = units.FT_TO_M
+
+# (name, engine index, scale to SI/deg, unit)
+CHANNELS: tuple[tuple[str, int, float, str], ...] = (
+    ("time_s", E.H_TIME, 1.0, "s"),
+    ("north_m", E.H_NORTH, _FT, "m"),
+    ("east_m", E.H_EAST, _FT, "m"),
+    ("altitude_m", E.H_ALT, _FT, "m"),
+    ("target_north_m", E.H_TNORTH, _FT, "m"),
+    ("target_east_m", E.H_TEAST, _FT, "m"),
+    ("target_altitude_m", E.H_TALT, _FT, "m"),
+    ("target_heading_deg", E.H_TGT_HEADING, _R2D, "deg"),
+    ("speed_mps", E.H_SPEED, _FT, "m/s"),
+    ("range_m", E.H_RANGE, _FT, "m"),
+    ("los_error_deg", E.H_LOS, _R2D, "deg"),
+    ("alpha_deg", E.H_ALPHA, _R2D, "deg"),
+    ("beta_deg", E.H_BETA, _R2D, "deg"),
+    ("roll_deg", E.H_ROLL, _R2D, "deg"),
+    ("pitch_deg", E.H_PITCH, _R2D, "deg"),
+    ("yaw_deg", E.H_YAW, _R2D, "deg"),
+    ("bank_deg", E.H_BANK, _R2D, "deg"),
+    ("gamma_deg", E.H_GAMMA, _R2D, "deg"),
+    ("heading_deg", E.H_HEADING, _R2D, "deg"),
+    ("p_dps", E.H_P, _R2D, "deg/s"),
+    ("q_dps", E.H_Q, _R2D, "deg/s"),
+    ("r_dps", E.H_R, _R2D, "deg/s"),
+    ("load_factor_g", E.H_LOAD, 1.0, "g"),
+    ("elevator_deg", E.H_EL, 1.0, "deg"),
+    ("aileron_deg", E.H_AIL, 1.0, "deg"),
+    ("rudder_deg", E.H_RUD, 1.0, "deg"),
+    ("elevator_cmd_deg", E.H_EL_CMD, 1.0, "deg"),
+    ("aileron_cmd_deg", E.H_AIL_CMD, 1.0, "deg"),
+    ("rudder_cmd_deg", E.H_RUD_CMD, 1.0, "deg"),
+    ("throttle", E.H_THROTTLE, 1.0, "-"),
+    ("power_pct", E.H_POWER, 1.0, "%"),
+    ("thrust_n", E.H_THRUST, units.LBF_TO_N, "N"),
+    ("sigma1", E.H_SIGMA1, 1.0, "1/s^2"),
+    ("sigma2", E.H_SIGMA2, 1.0, "1/s^2"),
+    ("sigma3", E.H_SIGMA3, 1.0, "rad/s"),
+    ("alpha_cmd_deg", E.H_ALPHA_CMD, _R2D, "deg"),
+    ("bank_cmd_deg", E.H_MU_CMD, _R2D, "deg"),
+)
+SMIGC_ONLY = ("sigma1", "sigma2", "sigma3")
+PPGDI_ONLY = ("alpha_cmd_deg", "bank_cmd_deg")
+
+
+def channels_from_history(hist: np.ndarray, controller: str) -> dict[str, np.ndarray]:
+    """Convert raw engine history rows (model units) into named SI/deg channels."""
+    skip = PPGDI_ONLY if controller == "smigc" else SMIGC_ONLY
+    return {name: hist[:, idx] * scale for name, idx, scale, _ in CHANNELS if name not in skip}
+
+
+CHANNEL_UNITS = {name: unit for name, _, _, unit in CHANNELS}
+
+
+@dataclass
+class Result:
+    """One engagement: time history, status, metrics and where it came from.
+
+    ``channels`` maps names such as ``"los_error_deg"`` to arrays over the recorded steps;
+    rows stop before the step at which a stop condition was met, so nothing invalid is kept.
+    """
+
+    status: Status
+    message: str
+    controller: str
+    tuning_parameters: int
+    metrics: dict
+    channels: dict[str, np.ndarray]
+    scenario: object
+    wall_time_s: float
+    seed: int | None = None
+    version: str = ""
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def completed(self) -> bool:
+        """True when the run flew its whole duration."""
+        return self.status == Status.COMPLETED
+
+    @property
+    def time_s(self) -> np.ndarray:
+        """Time of each recorded row, s."""
+        return self.channels["time_s"]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.channels[name]
+
+    def to_dataframe(self):
+        """The history as a pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.channels)
+
+    def write_csv(self, path: str | Path) -> None:
+        """Write the history, one row per step, with a header of channel names."""
+        names = list(self.channels)
+        data = np.column_stack([self.channels[n] for n in names]) if names else np.empty((0, 0))
+        with open(path, "w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(names)
+            for row in data:
+                writer.writerow([f"{v:.10g}" for v in row])
+
+    def summary(self) -> dict:
+        """The summary.json content: status, message, controller, metrics and provenance."""
+        return {
+            "status": self.status.label,
+            "message": self.message,
+            "controller": self.controller,
+            "tuning_parameters": self.tuning_parameters,
+            "wall_time_s": self.wall_time_s,
+            "metrics": self.metrics,
+            "seed": self.seed,
+            "smigc_version": self.version,
+            "scenario": self.scenario.model_dump(mode="json") if hasattr(self.scenario, "model_dump") else None,
+            **self.extra,
+        }
+
+    def write_summary(self, path: str | Path) -> None:
+        """Write :meth:`summary` as JSON (NaN written as null)."""
+        Path(path).write_text(json.dumps(_jsonable(self.summary()), indent=2) + "\n")
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj

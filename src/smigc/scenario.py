@@ -1,0 +1,210 @@
+"""Scenarios: TOML files validated with pydantic (unknown keys rejected), and presets.
+
+A scenario holds only user-facing quantities in SI and degrees; :mod:`smigc.sim` turns it
+into the compiled loop's arrays. Every validation error becomes a ``ValueError`` whose
+one-line message names the offending field (``chaser.speed_mps: ...``).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from smigc.control.ppg_di import PPGDI
+from smigc.control.range_keeper import RangeKeeper
+from smigc.control.smigc import SMIGC
+
+PRESETS = ("paper",)
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class ChaserConfig(_Strict):
+    """The chaser (F-16) starts trimmed in wings-level flight at this point and speed."""
+
+    north_m: Finite = -2000.0
+    east_m: Finite = -2000.0
+    altitude_m: Annotated[float, Field(ge=0.0, le=15240.0, allow_inf_nan=False)] = 524.0
+    speed_mps: Positive = 154.0
+    heading_deg: Finite = 0.0
+
+
+class ManeuverConfig(_Strict):
+    """Target manoeuvre: straight, constant turn, or sinusoidal weave (turn rate, deg/s)."""
+
+    kind: Literal["straight", "turn", "weave"] = "straight"
+    turn_rate_dps: Finite = 0.0
+    start_s: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 0.0
+    period_s: Positive = 20.0
+
+
+class TargetConfig(_Strict):
+    """The target: a point mass at constant speed."""
+
+    north_m: Finite = 200.0
+    east_m: Finite = 0.0
+    altitude_m: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 1524.0
+    speed_mps: Positive = 154.0
+    heading_deg: Finite = 0.0
+    flight_path_deg: Annotated[float, Field(gt=-90.0, lt=90.0, allow_inf_nan=False)] = 0.0
+    maneuver: ManeuverConfig = ManeuverConfig()
+
+
+class SmigcConfig(_Strict):
+    """SMIGC tuning (paper Table 1): omega_n and k."""
+
+    omega_n_rps: Positive = math.pi / 3.0
+    k_per_s: Positive = 20.0
+
+
+class PpgDiConfig(_Strict):
+    """PPG/DI tuning: navigation constant and the slow/fast loop gains."""
+
+    navigation_constant: Positive = 2.0
+    slow_gains_rps: tuple[Positive, Positive, Positive] = (2.0, 2.0, 2.0)
+    fast_gains_rps: tuple[Positive, Positive, Positive] = (10.0, 10.0, 10.0)
+
+
+class ControllerConfig(_Strict):
+    """Which law flies the chaser, and the tuning of each."""
+
+    kind: Literal["smigc", "ppg-di"] = "smigc"
+    smigc: SmigcConfig = SmigcConfig()
+    ppg_di: PpgDiConfig = PpgDiConfig()
+
+
+class RangeKeeperConfig(_Strict):
+    """Range keeper (throttle): desired range and the braking profile's constants."""
+
+    desired_range_m: Positive = 200.0
+    range_gain_per_s: Positive = 0.1
+    speed_gain_per_s: Positive = 0.5
+    braking_decel_mps2: Positive = 0.8
+
+
+class SimulationConfig(_Strict):
+    """Fixed-step RK4 settings."""
+
+    duration_s: Positive = 130.0
+    step_s: Annotated[float, Field(gt=0.0, le=0.05, allow_inf_nan=False)] = 0.01
+    actuators: bool = True
+    xcg: Annotated[float, Field(ge=0.0, le=1.0)] = 0.35
+    tables: Literal["textbook", "aerobench"] = "textbook"
+
+    @model_validator(mode="after")
+    def _whole_steps(self):
+        n = round(self.duration_s / self.step_s)
+        if n < 1 or abs(n * self.step_s - self.duration_s) > 1e-6 * self.step_s:
+            raise ValueError(f"duration_s ({self.duration_s}) must be a whole number of steps of {self.step_s} s")
+        return self
+
+    @property
+    def n_steps(self) -> int:
+        """Number of integration steps."""
+        return round(self.duration_s / self.step_s)
+
+
+class Scenario(_Strict):
+    """A validated engagement scenario (SI units and degrees)."""
+
+    name: str = "custom"
+    chaser: ChaserConfig = ChaserConfig()
+    target: TargetConfig = TargetConfig()
+    controller: ControllerConfig = ControllerConfig()
+    range_keeper: RangeKeeperConfig = RangeKeeperConfig()
+    simulation: SimulationConfig = SimulationConfig()
+
+    @model_validator(mode="after")
+    def _separated(self):
+        c, t = self.chaser, self.target
+        d = math.dist((c.north_m, c.east_m, c.altitude_m), (t.north_m, t.east_m, t.altitude_m))
+        if d < 10.0:
+            raise ValueError(f"target is on top of the chaser (initial range {d:.3g} m; at least 10 m needed)")
+        return self
+
+    def controller_params(self, kind: str | None = None) -> SMIGC | PPGDI:
+        """The parameter object of the scenario's law (or of ``kind``)."""
+        kind = kind or self.controller.kind
+        if kind == "smigc":
+            cfg = self.controller.smigc
+            return SMIGC(omega_n_rps=cfg.omega_n_rps, k_per_s=cfg.k_per_s)
+        if kind == "ppg-di":
+            cfg = self.controller.ppg_di
+            return PPGDI(
+                navigation_constant=cfg.navigation_constant,
+                slow_gains_rps=tuple(cfg.slow_gains_rps),
+                fast_gains_rps=tuple(cfg.fast_gains_rps),
+            )
+        raise ValueError(f"controller.kind: unknown controller {kind!r} (expected 'smigc' or 'ppg-di')")
+
+    def range_keeper_params(self) -> RangeKeeper:
+        """The range keeper's parameter object."""
+        rk = self.range_keeper
+        return RangeKeeper(
+            desired_range_m=rk.desired_range_m,
+            range_gain_per_s=rk.range_gain_per_s,
+            speed_gain_per_s=rk.speed_gain_per_s,
+            braking_decel_mps2=rk.braking_decel_mps2,
+        )
+
+    def with_controller(self, kind: str) -> Scenario:
+        """A copy flown by another law (``"smigc"`` or ``"ppg-di"``)."""
+        if kind not in ("smigc", "ppg-di"):
+            raise ValueError(f"controller: unknown controller {kind!r} (expected 'smigc' or 'ppg-di')")
+        return self.model_copy(update={"controller": self.controller.model_copy(update={"kind": kind})})
+
+
+def _format_validation_error(exc: ValidationError, source: str) -> str:
+    parts = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"]) or "scenario"
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key (check the spelling)"
+        elif msg.startswith("Value error, "):
+            msg = msg[len("Value error, ") :]
+        parts.append(f"{loc}: {msg}")
+    return f"{source}: " + "; ".join(parts)
+
+
+def scenario_from_dict(data: dict, *, source: str = "scenario", name: str | None = None) -> Scenario:
+    """Validate a plain dict (e.g. parsed TOML) into a :class:`Scenario`."""
+    if name is not None and "name" not in data:
+        data = {**data, "name": name}
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ValueError(_format_validation_error(exc, source)) from None
+
+
+def load_scenario(spec: str | Path = "paper") -> Scenario:
+    """Load a preset (``"paper"``) or a TOML file into a validated :class:`Scenario`.
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming the file and the field at fault.
+    """
+    if isinstance(spec, str) and spec in PRESETS:
+        text = resources.files("smigc").joinpath(f"scenarios/{spec}.toml").read_text()
+        source, name = f"preset {spec!r}", spec
+    else:
+        path = Path(spec)
+        if not path.is_file():
+            raise ValueError(f"scenario {str(spec)!r}: no such preset or file (presets: {', '.join(PRESETS)})")
+        text = path.read_text()
+        source, name = str(path), path.stem
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{source}: invalid TOML: {exc}") from None
+    return scenario_from_dict(data, source=source, name=name)

@@ -1,0 +1,39 @@
+"""Target aircraft: point mass at constant speed with a scheduled turn rate.
+
+Kinds: ``straight`` (constant heading and flight-path angle), ``turn`` (constant turn rate,
+positive right, from ``start_s``) and ``weave`` (turn rate
+``turn_rate_dps * sin(2 pi (t - start_s) / period_s)`` from ``start_s``).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+MANEUVER_KINDS = ("straight", "turn", "weave")
+
+_CACHE = True
+
+
+@njit(cache=_CACHE, inline="always")
+def target_turn_rate(kind, turn_rate, start_s, period_s, t):
+    """Target heading rate (rad/s) at time ``t`` s; ``kind`` indexes ``MANEUVER_KINDS``."""
+    if kind == 0 or t < start_s:
+        return 0.0
+    if kind == 1:
+        return turn_rate
+    return turn_rate * math.sin(2.0 * math.pi * (t - start_s) / period_s)
+
+
+@njit(cache=_CACHE, inline="always")
+def target_derivative(target, speed, gamma, kind, turn_rate, start_s, period_s, t, out):
+    """d/dt of the target state (north, east, altitude, heading) into ``out``.
+
+    ``speed`` in the length unit of ``target`` per second, angles in rad.
+    """
+    cg = math.cos(gamma)
+    out[0] = speed * cg * math.cos(target[3])
+    out[1] = speed * cg * math.sin(target[3])
+    out[2] = speed * math.sin(gamma)
+    out[3] = target_turn_rate(kind, turn_rate, start_s, period_s, t)
