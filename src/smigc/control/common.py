@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from smigc.f16 import kernels
@@ -209,3 +210,20 @@ def matmul3(A, B, out):
 def wrap_angle(a):
     """Angle wrapped to (-pi, pi]."""
     return math.atan2(math.sin(a), math.cos(a))
+
+
+def observe(S: np.ndarray, throttle: float, target_speed_ftps: float, target_gamma_rad: float, xcg: float, T):
+    """Python front of :func:`engagement_context` on an engine state vector ``S``.
+
+    ``S`` is the engine's engagement state (:mod:`smigc.engine`, model units). Returns
+    fresh arrays ``(ctx, Bf, xd)``; nothing passed in is modified.
+    """
+    S = np.asarray(S, dtype=np.float64)
+    xd = np.empty(13)
+    ctx = np.empty(CTX_SIZE)
+    Bf = np.empty((3, 3))
+    engagement_context(
+        S[:13].copy(), S[13:16].copy(), float(throttle), S[16:20].copy(), target_speed_ftps, target_gamma_rad,
+        xcg, T, xd, ctx, Bf,
+    )
+    return ctx, Bf, xd

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 from numba import njit
 
 from smigc.control.common import (
@@ -40,6 +41,7 @@ from smigc.control.common import (
     stability_to_rates,
     wrap_angle,
 )
+from smigc.control.output import ControlOutput
 from smigc.f16 import kernels
 
 _CACHE = True
@@ -84,6 +86,33 @@ class PPGDI:
             math.radians(lo),
             math.radians(hi),
         )
+
+    def init(self) -> PPGDIState:
+        """PPG/DI keeps no state between steps (an empty record, for a uniform interface)."""
+        return PPGDIState()
+
+    def step(self, ctx: np.ndarray, Bf: np.ndarray, state: PPGDIState, T) -> tuple[ControlOutput, PPGDIState]:
+        """One step on an observation ``(ctx, Bf)`` from :func:`smigc.control.common.observe`.
+
+        ``T`` is the packed table vector (the alpha command is found on the tables).
+        ``diagnostics`` holds (alpha_c, beta_c, mu_c) in rad. Raises ``ValueError`` on a
+        singular inversion.
+        """
+        cmd = np.empty(3)
+        guide = np.empty(3)
+        ok = ppg_di_step(
+            np.array(ctx, dtype=np.float64), np.array(Bf, dtype=np.float64), *self.pack(), T, cmd, guide,
+            np.empty((6, 3, 3)),
+        )
+        if not ok:
+            raise ValueError("PPG/DI: singular inversion (B_s or B_f)")
+        out = ControlOutput(float(cmd[0]), float(cmd[1]), float(cmd[2]), tuple(float(v) for v in guide))
+        return out, state
+
+
+@dataclass(frozen=True)
+class PPGDIState:
+    """PPG/DI is memoryless: pure pursuit and the two inversions use only the current state."""
 
 
 @njit(cache=_CACHE)

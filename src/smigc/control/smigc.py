@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 from numba import njit
 
 from smigc.control.common import (
@@ -47,6 +48,7 @@ from smigc.control.common import (
     solve3,
     stability_to_rates,
 )
+from smigc.control.output import ControlOutput
 from smigc.f16 import kernels
 
 ZETA = math.sqrt(2.0) / 2.0
@@ -80,6 +82,36 @@ class SMIGC:
     def pack(self) -> tuple[float, ...]:
         """Kernel parameters (omega_n, k, zeta, floor, full_jacobian)."""
         return (self.omega_n_rps, self.k_per_s, ZETA, self.sigma_floor, 1.0 if self.full_jacobian else 0.0)
+
+    def init(self) -> SMIGCState:
+        """The state before the first step (sigma_max is set on the first step)."""
+        return SMIGCState(sigma_max=(0.0, 0.0, 0.0), initialized=False)
+
+    def step(self, ctx: np.ndarray, Bf: np.ndarray, state: SMIGCState) -> tuple[ControlOutput, SMIGCState]:
+        """One step on an observation ``(ctx, Bf)`` from :func:`smigc.control.common.observe`.
+
+        Returns the surface commands and the new state; the inputs are not modified.
+        Raises ``ValueError`` when G_s B_s B_f is singular.
+        """
+        sigma_max = np.array(state.sigma_max, dtype=np.float64)
+        cmd = np.empty(3)
+        sigma = np.empty(3)
+        ok = smigc_step(
+            np.array(ctx, dtype=np.float64), np.array(Bf, dtype=np.float64), *self.pack(), sigma_max,
+            state.initialized, cmd, sigma, np.empty((6, 3, 3)),
+        )
+        if not ok:
+            raise ValueError("SMIGC: the control matrix G_s B_s B_f is singular")
+        out = ControlOutput(float(cmd[0]), float(cmd[1]), float(cmd[2]), tuple(float(v) for v in sigma))
+        return out, SMIGCState(sigma_max=tuple(float(v) for v in sigma_max), initialized=True)
+
+
+@dataclass(frozen=True)
+class SMIGCState:
+    """SMIGC's own state: the sigma_i,max of eq. (28), fixed at the first step."""
+
+    sigma_max: tuple[float, float, float]
+    initialized: bool
 
 
 @njit(cache=_CACHE)
