@@ -71,8 +71,22 @@ S_TGT = 16
     P_COLLISION,
     P_REV_RATE,
     P_N_STEPS,
-) = range(38)
-P_SIZE = 38
+    P_AERO_SCALE,
+    P_CONTROL_SCALE,
+    P_MASS_SCALE,
+    P_INERTIA_SCALE,
+    P_NOISE_SEED,
+    P_NOISE_SPEED,
+    P_NOISE_AB,
+    P_NOISE_ATT,
+    P_NOISE_RATE,
+    P_NOISE_POS,
+) = range(48)
+P_SIZE = 48
+"""Parameter indices. The plant flies the model perturbed by P_AERO_SCALE .. P_INERTIA_SCALE
+(the controller assumes the nominal model); P_NOISE_* are 1-sigma sensor noises on what the
+controller sees (ft/s, rad, rad, rad/s, ft), drawn from a counter-based generator keyed by
+P_NOISE_SEED, the step and the channel, so they do not depend on threads or chunking."""
 
 CONTROLLER_SMIGC = 0
 CONTROLLER_PPGDI = 1
@@ -189,7 +203,20 @@ def init_metrics(M):
 @njit(cache=_CACHE, inline="always")
 def derivatives(S, cmd_surf, throttle, P, T, t, dS):
     """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
-    kernels._xdot_impl(S[:13], throttle, S[S_SURF], S[S_SURF + 1], S[S_SURF + 2], P[P_XCG], T, dS[:13])
+    kernels.xdot_perturbed(
+        S[:13],
+        throttle,
+        S[S_SURF],
+        S[S_SURF + 1],
+        S[S_SURF + 2],
+        P[P_XCG],
+        T,
+        dS[:13],
+        P[P_AERO_SCALE],
+        P[P_CONTROL_SCALE],
+        P[P_MASS_SCALE],
+        P[P_INERTIA_SCALE],
+    )
     if P[P_ACTUATORS] > 0.5:
         for i in range(3):
             dS[S_SURF + i] = actuator_rate(S[S_SURF + i], cmd_surf[i], 20.2, RATE_LIMITS[i], POSITION_LIMITS[i])
@@ -209,16 +236,48 @@ def derivatives(S, cmd_surf, throttle, P, T, t, dS):
     )
 
 
+@njit(cache=_CACHE, inline="always")
+def derivatives_reusing(S, cmd_surf, throttle, P, t, xd_plant, dS):
+    """:func:`derivatives` given the plant's derivative at ``S`` under the previous throttle.
+
+    Only the engine's power lag depends on the throttle, so it alone is re-evaluated.
+    """
+    for i in range(12):
+        dS[i] = xd_plant[i]
+    dS[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
+    for i in range(3):
+        dS[S_SURF + i] = actuator_rate(S[S_SURF + i], cmd_surf[i], 20.2, RATE_LIMITS[i], POSITION_LIMITS[i])
+    target_derivative(
+        S[S_TGT:],
+        P[P_TGT_SPEED],
+        P[P_TGT_GAMMA],
+        int(P[P_TGT_KIND]),
+        P[P_TGT_RATE],
+        P[P_TGT_START],
+        P[P_TGT_PERIOD],
+        t,
+        dS[S_TGT:],
+    )
+
+
 @njit(cache=_CACHE)
-def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work):
-    """Advance ``S`` in place by one RK4 step; ``work`` is (5, S_SIZE) scratch."""
+def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0):
+    """Advance ``S`` in place by one RK4 step; ``work`` is (5, S_SIZE) scratch.
+
+    ``xd0`` may hold the plant derivative already evaluated at ``S`` with the current
+    surfaces (the controller's), so that the first stage reuses it; an empty array
+    means "evaluate it".
+    """
     k1 = work[0]
     k2 = work[1]
     k3 = work[2]
     k4 = work[3]
     tmp = work[4]
     n = S.shape[0]
-    derivatives(S, cmd_surf, throttle, P, T, t, k1)
+    if xd0.shape[0] == 13:
+        derivatives_reusing(S, cmd_surf, throttle, P, t, xd0, k1)
+    else:
+        derivatives(S, cmd_surf, throttle, P, T, t, k1)
     for i in range(n):
         tmp[i] = S[i] + 0.5 * dt * k1[i]
     derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, k2)
@@ -300,6 +359,55 @@ def _update_metrics(M, t, los, rng, alpha, beta, load, cmd, P):
     M[M_ROWS] += 1.0
 
 
+@njit(cache=_CACHE, inline="always")
+def _splitmix64(z):
+    z = z + np.uint64(0x9E3779B97F4A7C15)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=_CACHE)
+def noise_normal(seed, step, channel):
+    """Standard normal draw that depends only on (seed, step, channel): Box-Muller on a hash."""
+    key = _splitmix64(np.uint64(seed) * np.uint64(1000003) + np.uint64(step) * np.uint64(64) + np.uint64(channel))
+    a = _splitmix64(key)
+    b = _splitmix64(a)
+    u1 = ((a >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740993.0)
+    u2 = (b >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@njit(cache=_CACHE)
+def _has_noise(P):
+    return (P[P_NOISE_SPEED] + P[P_NOISE_AB] + P[P_NOISE_ATT] + P[P_NOISE_RATE] + P[P_NOISE_POS]) > 0.0
+
+
+@njit(cache=_CACHE)
+def measure(S, P, k, out):
+    """The chaser state the controller sees at step ``k``: truth plus seeded sensor noise."""
+    for i in range(13):
+        out[i] = S[i]
+    seed = int(P[P_NOISE_SEED])
+    sig = (
+        P[P_NOISE_SPEED],
+        P[P_NOISE_AB],
+        P[P_NOISE_AB],
+        P[P_NOISE_ATT],
+        P[P_NOISE_ATT],
+        P[P_NOISE_ATT],
+        P[P_NOISE_RATE],
+        P[P_NOISE_RATE],
+        P[P_NOISE_RATE],
+        P[P_NOISE_POS],
+        P[P_NOISE_POS],
+        P[P_NOISE_POS],
+    )
+    for i in range(12):
+        if sig[i] > 0.0:
+            out[i] += sig[i] * noise_normal(seed, k, i)
+
+
 @njit(cache=_CACHE)
 def run_steps(S, C, P, T, M, k0, k1, hist):
     """Fly steps ``k0`` .. ``k1 - 1`` (step ``n_steps`` only records); returns the status.
@@ -318,27 +426,92 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
     surf_cmd = np.empty(3)
     work = np.empty((5, S.shape[0]))
     scratch = np.empty((6, 3, 3))
+    noisy = _has_noise(P)
+    reuse = (
+        P[P_ACTUATORS] > 0.5
+        and P[P_AERO_SCALE] == 1.0
+        and P[P_CONTROL_SCALE] == 1.0
+        and P[P_MASS_SCALE] == 1.0
+        and P[P_INERTIA_SCALE] == 1.0
+    )
+    no_reuse = np.empty(0)
+    x_meas = np.empty(13)
+    xd_truth = np.empty(13)
+    truth = np.empty(cc.CTX_SIZE)
+    Bf_truth = np.empty((3, 3))
     record = hist.shape[0] > 0
-    for k in range(k0, k1):
+    k_end = min(k1, n_steps + 1)
+    for k in range(k0, k_end):
         t = k * dt
         status = _state_status(S, P)
         if status == STATUS_RUNNING:
             cc.engagement_context(
-                S[:13], S[S_SURF : S_SURF + 3], C[C_THROTTLE], S[S_TGT:], P[P_TGT_SPEED], P[P_TGT_GAMMA],
-                P[P_XCG], T, xd, ctx, Bf,
+                S[:13],
+                S[S_SURF : S_SURF + 3],
+                C[C_THROTTLE],
+                S[S_TGT:],
+                P[P_TGT_SPEED],
+                P[P_TGT_GAMMA],
+                P[P_XCG],
+                T,
+                xd_truth,
+                truth,
+                Bf_truth,
             )
-            if ctx[cc.I_RANGE] < P[P_COLLISION]:
+            if noisy:
+                measure(S, P, k, x_meas)
+                cc.engagement_context(
+                    x_meas,
+                    S[S_SURF : S_SURF + 3],
+                    C[C_THROTTLE],
+                    S[S_TGT:],
+                    P[P_TGT_SPEED],
+                    P[P_TGT_GAMMA],
+                    P[P_XCG],
+                    T,
+                    xd,
+                    ctx,
+                    Bf,
+                )
+            else:
+                ctx[:] = truth
+                Bf[:, :] = Bf_truth
+                xd[:] = xd_truth
+            if truth[cc.I_RANGE] < P[P_COLLISION]:
                 status = STATUS_COLLISION
         if status == STATUS_RUNNING:
             if int(P[P_CONTROLLER]) == CONTROLLER_SMIGC:
                 ok = smigc_step(
-                    ctx, Bf, P[P_SM_OMEGA], P[P_SM_K], P[P_SM_ZETA], P[P_SM_FLOOR], P[P_SM_FULLJ],
-                    C[C_SIGMA_MAX : C_SIGMA_MAX + 3], C[C_INITIALIZED] > 0.5, cmd, sigma, scratch,
+                    ctx,
+                    Bf,
+                    P[P_SM_OMEGA],
+                    P[P_SM_K],
+                    P[P_SM_ZETA],
+                    P[P_SM_FLOOR],
+                    P[P_SM_FULLJ],
+                    C[C_SIGMA_MAX : C_SIGMA_MAX + 3],
+                    C[C_INITIALIZED] > 0.5,
+                    cmd,
+                    sigma,
+                    scratch,
                 )
             else:
                 ok = ppg_di_step(
-                    ctx, Bf, P[P_PD_N], P[P_PD_KS0], P[P_PD_KS1], P[P_PD_KS2], P[P_PD_KF0], P[P_PD_KF1],
-                    P[P_PD_KF2], P[P_PD_ALO], P[P_PD_AHI], T, cmd, guide, scratch,
+                    ctx,
+                    Bf,
+                    P[P_PD_N],
+                    P[P_PD_KS0],
+                    P[P_PD_KS1],
+                    P[P_PD_KS2],
+                    P[P_PD_KF0],
+                    P[P_PD_KF1],
+                    P[P_PD_KF2],
+                    P[P_PD_ALO],
+                    P[P_PD_AHI],
+                    T,
+                    cmd,
+                    guide,
+                    scratch,
                 )
             C[C_INITIALIZED] = 1.0
             if not ok:
@@ -354,9 +527,7 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
             M[M_STATUS] = status
             M[M_STOP_TIME] = t
             return status
-        throttle = range_keeper_throttle(
-            ctx, P[P_RD], P[P_KR], P[P_KV], P[P_AD], P[P_DVMIN], P[P_DVMAX], T
-        )
+        throttle = range_keeper_throttle(ctx, P[P_RD], P[P_KR], P[P_KV], P[P_AD], P[P_DVMIN], P[P_DVMAX], T)
         C[C_THROTTLE] = throttle
         surf_cmd[0] = clip(cmd[1], -POSITION_LIMITS[0], POSITION_LIMITS[0])
         surf_cmd[1] = clip(cmd[0], -POSITION_LIMITS[1], POSITION_LIMITS[1])
@@ -365,7 +536,15 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
             for i in range(3):
                 S[S_SURF + i] = surf_cmd[i]
         _update_metrics(
-            M, t, ctx[cc.I_LOS_ERR], ctx[cc.I_RANGE], S[1], S[2], ctx[cc.I_LOAD], surf_cmd, P,
+            M,
+            t,
+            truth[cc.I_LOS_ERR],
+            truth[cc.I_RANGE],
+            S[1],
+            S[2],
+            truth[cc.I_LOAD],
+            surf_cmd,
+            P,
         )
         if record and k < hist.shape[0]:
             h = hist[k]
@@ -377,20 +556,20 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
             h[H_TEAST] = S[S_TGT + 1]
             h[H_TALT] = S[S_TGT + 2]
             h[H_SPEED] = S[0]
-            h[H_RANGE] = ctx[cc.I_RANGE]
-            h[H_LOS] = ctx[cc.I_LOS_ERR]
+            h[H_RANGE] = truth[cc.I_RANGE]
+            h[H_LOS] = truth[cc.I_LOS_ERR]
             h[H_ALPHA] = S[1]
             h[H_BETA] = S[2]
             h[H_ROLL] = S[3]
             h[H_PITCH] = S[4]
             h[H_YAW] = S[5]
-            h[H_BANK] = ctx[cc.I_MU]
-            h[H_GAMMA] = ctx[cc.I_GAMMA]
-            h[H_HEADING] = ctx[cc.I_LAM]
+            h[H_BANK] = truth[cc.I_MU]
+            h[H_GAMMA] = truth[cc.I_GAMMA]
+            h[H_HEADING] = truth[cc.I_LAM]
             h[H_P] = S[6]
             h[H_Q] = S[7]
             h[H_R] = S[8]
-            h[H_LOAD] = ctx[cc.I_LOAD]
+            h[H_LOAD] = truth[cc.I_LOAD]
             h[H_EL] = S[S_SURF]
             h[H_AIL] = S[S_SURF + 1]
             h[H_RUD] = S[S_SURF + 2]
@@ -399,7 +578,7 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
             h[H_RUD_CMD] = surf_cmd[2]
             h[H_THROTTLE] = throttle
             h[H_POWER] = S[12]
-            h[H_THRUST] = ctx[cc.I_THRUST]
+            h[H_THRUST] = truth[cc.I_THRUST]
             h[H_SIGMA1] = sigma[0]
             h[H_SIGMA2] = sigma[1]
             h[H_SIGMA3] = sigma[2]
@@ -407,8 +586,8 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
             h[H_MU_CMD] = guide[2]
             h[H_TGT_HEADING] = S[S_TGT + 3]
         if k < n_steps:
-            rk4_step(S, surf_cmd, throttle, P, T, t, dt, work)
-    if k1 > n_steps:
+            rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, xd_truth if reuse else no_reuse)
+    if k_end == n_steps + 1:
         M[M_STATUS] = STATUS_COMPLETED
         return STATUS_COMPLETED
     return STATUS_RUNNING

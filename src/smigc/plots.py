@@ -42,7 +42,11 @@ def figure_trajectory(runs):
         ax = fig.add_subplot(1, len(runs), i + 1, projection="3d")
         ax.plot(res["east_m"], res["north_m"], res["altitude_m"], label="chase UAV", color="tab:blue")
         ax.plot(
-            res["target_east_m"], res["target_north_m"], res["target_altitude_m"], "--", label="target",
+            res["target_east_m"],
+            res["target_north_m"],
+            res["target_altitude_m"],
+            "--",
+            label="target",
             color="tab:red",
         )
         ax.scatter([res["east_m"][0]], [res["north_m"][0]], [res["altitude_m"][0]], color="tab:blue", s=15)
@@ -146,4 +150,3 @@ def write_figures(runs, out_dir: str | Path, dpi: int = 110) -> list[Path]:
         plt.close(fig)
         paths.append(path)
     return paths
-

@@ -2,8 +2,9 @@
 
 :func:`pack` is the SI -> model-unit boundary for a whole engagement: it trims the chaser,
 and fills the engine's state, controller-state and parameter vectors. :func:`simulate`
-runs the compiled loop (:mod:`smigc.engine`) in chunks, so that a progress bar can follow
-a long run, and unpacks history and metrics into a :class:`~smigc.result.Result`.
+runs the compiled loop (:mod:`smigc.engine`; the batch kernel with one engagement, so that
+a single run and a Monte Carlo member are the same code) in chunks, so that a progress
+bar can follow a long run, and unpacks history and metrics into a :class:`~smigc.result.Result`.
 """
 
 from __future__ import annotations
@@ -111,6 +112,10 @@ def pack(scenario: Scenario, controller=None) -> Packed:
     P[E.P_COLLISION] = units.m_to_ft(STOP_LIMITS["collision_range_m"])
     P[E.P_CHATTER_START] = LATE_WINDOW_START_S
     P[E.P_REV_RATE] = REVERSAL_DEADBAND_DPS
+    P[E.P_AERO_SCALE] = 1.0
+    P[E.P_CONTROL_SCALE] = 1.0
+    P[E.P_MASS_SCALE] = 1.0
+    P[E.P_INERTIA_SCALE] = 1.0
 
     C = np.zeros(E.C_SIZE)
     C[E.C_THROTTLE] = tr.throttle
@@ -153,9 +158,12 @@ def simulate(scenario: Scenario, controller=None, *, record_history: bool = True
         bar = tqdm(total=scenario.simulation.duration_s, unit="sim-s", desc=packed.controller.name, leave=False)
     k = 0
     status = E.STATUS_RUNNING
+    S2, C2, P2, M2 = S[None, :], C[None, :], packed.params[None, :], M[None, :]
+    hist2 = hist[None, :, :]
     while status == E.STATUS_RUNNING and k <= n:
         k1 = min(k + chunk, n + 1)
-        status = E.run_steps(S, C, packed.params, T, M, k, k1, hist)
+        E.run_batch(S2, C2, P2, T, M2, k, k1, hist2)
+        status = int(M[E.M_STATUS])
         if bar is not None:
             bar.update(min(k1, n) * scenario.simulation.step_s - bar.n)
         k = k1

@@ -80,9 +80,7 @@ def engagement_context(x, surfaces, throttle, target, target_speed, target_gamma
     xd : (13,) scratch, receives the chaser's state derivative.
     Bf : (3, 3) receives d(p, q, r)-dot / d(aileron, elevator, rudder), rad/s^2 per deg.
     """
-    qbar, mach, thrust, cx, cy, cz = kernels._xdot_impl(
-        x, throttle, surfaces[0], surfaces[1], surfaces[2], xcg, T, xd
-    )
+    qbar, mach, thrust, cx, cy, cz = kernels._xdot_impl(x, throttle, surfaces[0], surfaces[1], surfaces[2], xcg, T, xd)
     gamma, lam, mu, gdot, ldot_cg, mudot, cg, sg, cl, sl, cm, sm = wind_axis_angles(x, xd)
     vt = x[0]
     alpha = x[1]
@@ -223,7 +221,16 @@ def observe(S: np.ndarray, throttle: float, target_speed_ftps: float, target_gam
     ctx = np.empty(CTX_SIZE)
     Bf = np.empty((3, 3))
     engagement_context(
-        S[:13].copy(), S[13:16].copy(), float(throttle), S[16:20].copy(), target_speed_ftps, target_gamma_rad,
-        xcg, T, xd, ctx, Bf,
+        S[:13].copy(),
+        S[13:16].copy(),
+        float(throttle),
+        S[16:20].copy(),
+        target_speed_ftps,
+        target_gamma_rad,
+        xcg,
+        T,
+        xd,
+        ctx,
+        Bf,
     )
     return ctx, Bf, xd

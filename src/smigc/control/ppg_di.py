@@ -101,7 +101,12 @@ class PPGDI:
         cmd = np.empty(3)
         guide = np.empty(3)
         ok = ppg_di_step(
-            np.array(ctx, dtype=np.float64), np.array(Bf, dtype=np.float64), *self.pack(), T, cmd, guide,
+            np.array(ctx, dtype=np.float64),
+            np.array(Bf, dtype=np.float64),
+            *self.pack(),
+            T,
+            cmd,
+            guide,
             np.empty((6, 3, 3)),
         )
         if not ok:

@@ -97,8 +97,14 @@ class SMIGC:
         cmd = np.empty(3)
         sigma = np.empty(3)
         ok = smigc_step(
-            np.array(ctx, dtype=np.float64), np.array(Bf, dtype=np.float64), *self.pack(), sigma_max,
-            state.initialized, cmd, sigma, np.empty((6, 3, 3)),
+            np.array(ctx, dtype=np.float64),
+            np.array(Bf, dtype=np.float64),
+            *self.pack(),
+            sigma_max,
+            state.initialized,
+            cmd,
+            sigma,
+            np.empty((6, 3, 3)),
         )
         if not ok:
             raise ValueError("SMIGC: the control matrix G_s B_s B_f is singular")

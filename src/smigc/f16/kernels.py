@@ -68,7 +68,9 @@ N_STATES = 13
 N_CONTROLS = 4
 
 _CACHE = True
-_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+# No "reassoc"/"contract": results must not depend on how a kernel was inlined, so that
+# a batch member reproduces the same engagement flown alone bit for bit.
+_FASTMATH = {"nsz", "arcp", "afn"}
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -175,6 +177,17 @@ def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
     Angles in rad, rates in rad/s, surfaces in deg. Returns (CX, CY, CZ, Cl, Cm, Cn),
     damping and c.g. corrections included.
     """
+    return aero_coefficients_scaled(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, 1.0, 1.0)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def aero_coefficients_scaled(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, aero_scale, control_scale):
+    """:func:`aero_coefficients` of a perturbed aircraft (model-error studies).
+
+    ``control_scale`` multiplies the moment control derivatives (the aileron and rudder
+    terms of Cl, Cn and the elevator part CM(alpha, de) - CM(alpha, 0) of Cm);
+    ``aero_scale`` then multiplies all six coefficients. 1.0 and 1.0 give the model.
+    """
     a = alpha * RTOD
     b = beta * RTOD
     ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
@@ -195,16 +208,15 @@ def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
     cm0 = _interp2(T, OFF_CM, N_DE, ka, ta, ke, te)
     cy0 = -0.02 * b + 0.021 * dail + 0.086 * drdr
     cz0 = _interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2) - 0.19 * (el / 25.0)
-    cl0 = (
-        sgn * _interp2(T, OFF_CL, N_ABSBETA, ka, ta, kb, tb)
-        + _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) * dail
-        + _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) * drdr
+    cl0 = sgn * _interp2(T, OFF_CL, N_ABSBETA, ka, ta, kb, tb) + control_scale * (
+        _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) * drdr
     )
-    cn0 = (
-        sgn * _interp2(T, OFF_CN, N_ABSBETA, ka, ta, kb, tb)
-        + _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) * dail
-        + _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) * drdr
+    cn0 = sgn * _interp2(T, OFF_CN, N_ABSBETA, ka, ta, kb, tb) + control_scale * (
+        _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) * drdr
     )
+    if control_scale != 1.0:
+        cm_de0 = _interp1(T, OFF_CM, N_DE, 2, ka, ta)
+        cm0 = cm_de0 + control_scale * (cm0 - cm_de0)
 
     cxq = _interp1(T, OFF_DAMP, 9, 0, ka, ta)
     cyr = _interp1(T, OFF_DAMP, 9, 1, ka, ta)
@@ -224,6 +236,15 @@ def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
     clt = cl0 + b2v * (clr * r + clp * p)
     cmt = cm0 + cq * cmq + czt * (XCG_REF - xcg)
     cnt = cn0 + b2v * (cnr * r + cnp * p) - cyt * (XCG_REF - xcg) * CBAR_FT / B_FT
+    if aero_scale != 1.0:
+        return (
+            aero_scale * cxt,
+            aero_scale * cyt,
+            aero_scale * czt,
+            aero_scale * clt,
+            aero_scale * cmt,
+            aero_scale * cnt,
+        )
     return cxt, cyt, czt, clt, cmt, cnt
 
 
@@ -245,6 +266,17 @@ def xdot_controls(x, throttle, el, ail, rdr, xcg, T, xd):
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def _xdot_impl(x, throttle, el, ail, rdr, xcg, T, xd):
+    return xdot_perturbed(x, throttle, el, ail, rdr, xcg, T, xd, 1.0, 1.0, 1.0, 1.0)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def xdot_perturbed(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale):
+    """State derivative of an aircraft that differs from the model (model-error studies).
+
+    The coefficients are scaled as in :func:`aero_coefficients_scaled`; mass and all
+    inertias are the model's times ``mass_scale`` and ``inertia_scale``. All four 1.0
+    give :func:`xdot_controls`. Returns (qbar, mach, thrust, CX, CY, CZ).
+    """
     vt = x[0]
     alpha = x[1]
     beta = x[2]
@@ -261,7 +293,11 @@ def _xdot_impl(x, throttle, el, ail, rdr, xcg, T, xd):
     power_cmd = throttle_gearing(throttle)
     xd[12] = power_dot(power, power_cmd)
     t = thrust(power, alt, mach, T)
-    cxt, cyt, czt, clt, cmt, cnt = aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T)
+    cxt, cyt, czt, clt, cmt, cnt = aero_coefficients_scaled(
+        vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, aero_scale, control_scale
+    )
+    rm = RM_PER_SLUG / mass_scale
+    ri = 1.0 / inertia_scale
 
     cbta = math.cos(beta)
     uu = vt * math.cos(alpha) * cbta
@@ -276,9 +312,9 @@ def _xdot_impl(x, throttle, el, ail, rdr, xcg, T, xd):
     qs = qbar * S_FT2
     gcth = G_FTPS2 * cth
 
-    udot = r * vv - q * ww - G_FTPS2 * sth + RM_PER_SLUG * (qs * cxt + t)
-    vdot = p * ww - r * uu + gcth * sph + RM_PER_SLUG * qs * cyt
-    wdot = q * uu - p * vv + gcth * cph + RM_PER_SLUG * qs * czt
+    udot = r * vv - q * ww - G_FTPS2 * sth + rm * (qs * cxt + t)
+    vdot = p * ww - r * uu + gcth * sph + rm * qs * cyt
+    wdot = q * uu - p * vv + gcth * cph + rm * qs * czt
     dum = uu * uu + ww * ww
     vtdot = (uu * udot + vv * vdot + ww * wdot) / vt
     xd[0] = vtdot
@@ -294,9 +330,10 @@ def _xdot_impl(x, throttle, el, ail, rdr, xcg, T, xd):
     roll = qs * B_FT * clt
     pitch = qs * CBAR_FT * cmt
     yaw = qs * B_FT * cnt
-    xd[6] = (C2 * p + C1 * r + C4 * HE) * q + C3 * roll + C4 * yaw
-    xd[7] = (C5 * p - C7 * HE) * r + C6 * (r * r - p * p) + C7 * pitch
-    xd[8] = (C8 * p - C2 * r + C9 * HE) * q + C4 * roll + C9 * yaw
+    c3, c4, c7, c9 = C3 * ri, C4 * ri, C7 * ri, C9 * ri
+    xd[6] = (C2 * p + C1 * r + c4 * HE) * q + c3 * roll + c4 * yaw
+    xd[7] = (C5 * p - c7 * HE) * r + C6 * (r * r - p * p) + c7 * pitch
+    xd[8] = (C8 * p - C2 * r + c9 * HE) * q + c4 * roll + c9 * yaw
 
     t1 = sph * cpsi
     t2 = cph * sth
@@ -392,4 +429,3 @@ def lift_curve_slope(vt, alpha, beta, q, el, T):
     return (lift_coefficient(vt, alpha + h, beta, q, el, T) - lift_coefficient(vt, alpha - h, beta, q, el, T)) / (
         2.0 * h
     )
-

@@ -27,7 +27,10 @@ def _as_batch(value, width: int, name: str) -> tuple[np.ndarray, bool]:
 
 def check_xcg(xcg: float) -> float:
     """Validate a c.g. position (fraction of the mean chord)."""
-    xcg = float(xcg)
+    try:
+        xcg = float(xcg)
+    except (TypeError, ValueError):
+        raise ValueError(f"xcg must be a number (fraction of the mean chord), got {xcg!r}") from None
     if not np.isfinite(xcg) or not 0.0 <= xcg <= 1.0:
         raise ValueError(f"xcg must be a fraction of the mean chord in [0, 1], got {xcg}")
     return xcg

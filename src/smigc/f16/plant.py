@@ -126,6 +126,8 @@ def derived(
     if not np.isfinite(x).all() or x[0] <= 0.0:
         raise ValueError("state must be finite with speed_mps > 0")
     u = np.array([throttle, elevator_deg, aileron_deg, rudder_deg], dtype=float)
+    if not np.isfinite(u).all():
+        raise ValueError(f"controls must be finite: throttle, elevator_deg, aileron_deg, rudder_deg = {u.tolist()}")
     xd = np.empty(13)
     qbar, mach, thrust, cx, cy, cz = kernels.xdot_full(x, u, xcg, T, xd)
     alpha, beta = x[1], x[2]
@@ -135,7 +137,7 @@ def derived(
     drag = -qs * (cb * (cx * ca + cz * sa) + sb * cy)
     side = qs * (-sb * (cx * ca + cz * sa) + cb * cy)
     cla = kernels.lift_curve_slope(x[0], alpha, beta, x[7], elevator_deg, T)
-    gamma, lam, mu, gdot, ldot_cg, mudot = frames.wind_axis_angles(x, xd)
+    gamma, lam, mu, gdot, ldot_cg, mudot = frames.wind_axis_angles(x, xd)[:6]
     B = np.empty((3, 3))
     kernels.moment_control_jacobian(x, elevator_deg, xcg, T, B)
     weight = kernels.MASS_SLUG * kernels.G_FTPS2

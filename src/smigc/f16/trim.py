@@ -27,6 +27,7 @@ LIMITS = {
 }
 ALPHA_TABLE_DEG = (-10.0, 45.0)
 BETA_TABLE_DEG = 30.0
+MACH_TABLE_MAX = 1.0
 RESIDUAL_TOL = 1e-9
 
 
@@ -203,6 +204,11 @@ def trim(
     alt = units.m_to_ft(float(altitude_m))
     gamma = units.deg_to_rad(float(gamma_deg))
     turn_rate = units.deg_to_rad(float(turn_rate_dps))
+    mach, _ = kernels.air_data(vt, alt)
+    if mach > MACH_TABLE_MAX:
+        raise ValueError(
+            f"no trim: Mach {mach:.3f} at {speed_mps} m/s and {altitude_m} m is beyond the thrust tables' Mach 1.0"
+        )
     z, x, u, res = _solve(vt, alt, gamma, turn_rate, xcg, T)
     throttle, el, alpha, ail, rdr, beta = (float(v) for v in z)
     alpha_deg, beta_deg = units.rad_to_deg(alpha), units.rad_to_deg(beta)
