@@ -162,6 +162,68 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+def _cmd_montecarlo(args) -> int:
+    from smigc import montecarlo as mc
+
+    if args.n < 1:
+        raise ValueError(f"--n must be >= 1, got {args.n}")
+    if args.chunk_size < 1:
+        raise ValueError(f"--chunk-size must be >= 1, got {args.chunk_size}")
+    if args.workers is not None and args.workers < 0:
+        raise ValueError(f"--workers must be >= 0, got {args.workers}")
+    base, dispersions = mc.load_campaign_spec(args.scenario)
+    if args.compare:
+        laws = ("ppg-di", "smigc")
+    else:
+        laws = (args.controller or base.controller.kind,)
+    campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
+    out = Path(args.out) if args.out else _default_out(base, "montecarlo")
+    if not dispersions:
+        print("smigc: warning: no [dispersions] table: every engagement is the same scenario", file=sys.stderr)
+    try:
+        summary = mc.execute(
+            campaign, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=_progress()
+        )
+    except KeyboardInterrupt:
+        print(f"smigc: interrupted; finished chunks are in {out}/chunks; continue with --resume", file=sys.stderr)
+        return 130
+    for law, stats in summary["by_controller"].items():
+        name = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}[law]
+        p50 = stats["los_below_1deg_after_s"]["p50"]
+        print(
+            f"{name}: {stats['engagements']} engagements, convergence rate {stats['convergence_rate']:.3f}, "
+            f"median LOS < 1 deg after {_fmt(p50)} s, departures {stats['departures_by_reason'] or 'none'}"
+        )
+    print(f"  {summary['wall_time_s']:.1f} s wall; wrote {out}/")
+    return 0
+
+
+def _cmd_replay(args) -> int:
+    from smigc import montecarlo as mc
+    from smigc.scenario import Scenario
+    from smigc.sim import simulate
+
+    src = Path(args.campaign)
+    meta = src / mc.CAMPAIGN_FILE
+    if not meta.is_file():
+        raise ValueError(f"{src}: not a campaign folder ({mc.CAMPAIGN_FILE} missing)")
+    campaign = mc.Campaign.from_json(json.loads(meta.read_text()))
+    law = args.controller or campaign.controllers[0]
+    if law not in campaign.controllers:
+        raise ValueError(f"--controller {law}: the campaign flew {', '.join(campaign.controllers)}")
+    values, scenario = campaign.member(args.engagement, law)
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"engagement {args.engagement} has no valid scenario: {scenario}")
+    result = simulate(scenario, progress=_progress())
+    result.seed = mc.engagement_seed(campaign.seed, args.engagement)
+    result.extra["engagement"] = args.engagement
+    result.extra["sampled"] = values
+    out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{law}"
+    _write_run(result, out)
+    _print_result(result, out)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="smigc", description="Integrated guidance and control of a chasing F-16 (SMIGC vs PPG/DI).")
     parser.add_argument("--version", action="version", version=f"smigc {__version__}")
@@ -187,6 +249,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", nargs="?", default="paper", help="preset name (paper) or a TOML file")
     p.add_argument("--out", help="output folder (default out/<scenario>-compare)")
     p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("montecarlo", help="fly a dispersed campaign (chunks on local or remote Dask workers)")
+    p.add_argument("scenario", nargs="?", default="paper", help="preset or TOML file with a [dispersions] table")
+    p.add_argument("--n", type=int, default=1000, help="number of engagements (default 1000)")
+    p.add_argument("--controller", choices=("smigc", "ppg-di"), help="override the scenario's law")
+    p.add_argument("--compare", action="store_true", help="fly the same samples with both laws")
+    p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, help="local Dask worker processes (default: one per core; 0: in-process)")
+    where.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--chunk-size", type=int, default=100, help="engagements per chunk (default 100)")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted campaign in --out")
+    p.add_argument("--out", help="output folder (default out/<scenario>-montecarlo)")
+    p.set_defaults(func=_cmd_montecarlo)
+
+    p = sub.add_parser("replay", help="fly one campaign member again, exactly as `smigc run` would")
+    p.add_argument("campaign", help="campaign folder (written by `smigc montecarlo`)")
+    p.add_argument("--engagement", type=int, required=True, help="engagement index")
+    p.add_argument("--controller", choices=("smigc", "ppg-di"), help="which law's flight (default: the first)")
+    p.add_argument("--out", help="output folder (default CAMPAIGN/replay-K-<law>)")
+    p.set_defaults(func=_cmd_replay)
     return parser
 
 

@@ -19,7 +19,7 @@ from smigc.control.ppg_di import PPGDI
 from smigc.control.range_keeper import RangeKeeper
 from smigc.control.smigc import SMIGC
 
-PRESETS = ("paper",)
+PRESETS = ("paper", "paper-dispersed")
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 
@@ -91,6 +91,48 @@ class RangeKeeperConfig(_Strict):
     braking_decel_mps2: Positive = 0.8
 
 
+class GeometryConfig(_Strict):
+    """Optional initial geometry relative to the chaser; each given field overrides the one
+    implied by ``target.north_m/east_m/altitude_m`` (so that Monte Carlo can disperse range,
+    LOS bearing and LOS elevation directly).
+
+    los_bearing_deg: direction of the target seen from the chaser, from north, positive east.
+    los_elevation_deg: positive when the target is above the chaser.
+    """
+
+    range_m: Positive | None = None
+    los_bearing_deg: Finite | None = None
+    los_elevation_deg: Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)] | None = None
+
+
+class ModelErrorConfig(_Strict):
+    """The aircraft the chaser really is, relative to the model its controller assumes.
+
+    aero_scale multiplies all six aerodynamic coefficients of the plant, control_scale its
+    moment control derivatives, mass_scale and inertia_scale its mass and inertias. The
+    controller always uses the nominal model. All 1.0: no model error.
+    """
+
+    aero_scale: Positive = 1.0
+    control_scale: Positive = 1.0
+    mass_scale: Positive = 1.0
+    inertia_scale: Positive = 1.0
+
+
+NonNegative = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+
+
+class SensorConfig(_Strict):
+    """1-sigma white noise on the chaser states the controller sees (seeded, reproducible)."""
+
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    speed_mps: NonNegative = 0.0
+    alpha_beta_deg: NonNegative = 0.0
+    attitude_deg: NonNegative = 0.0
+    rates_dps: NonNegative = 0.0
+    position_m: NonNegative = 0.0
+
+
 class SimulationConfig(_Strict):
     """Fixed-step RK4 settings."""
 
@@ -122,14 +164,47 @@ class Scenario(_Strict):
     controller: ControllerConfig = ControllerConfig()
     range_keeper: RangeKeeperConfig = RangeKeeperConfig()
     simulation: SimulationConfig = SimulationConfig()
+    geometry: GeometryConfig = GeometryConfig()
+    model: ModelErrorConfig = ModelErrorConfig()
+    sensors: SensorConfig = SensorConfig()
 
     @model_validator(mode="after")
     def _separated(self):
-        c, t = self.chaser, self.target
-        d = math.dist((c.north_m, c.east_m, c.altitude_m), (t.north_m, t.east_m, t.altitude_m))
+        north, east, alt = self.target_position_m()
+        if alt < 0.0:
+            raise ValueError(f"geometry: the target would start below the ground (altitude {alt:.1f} m)")
+        c = self.chaser
+        d = math.dist((c.north_m, c.east_m, c.altitude_m), (north, east, alt))
         if d < 10.0:
             raise ValueError(f"target is on top of the chaser (initial range {d:.3g} m; at least 10 m needed)")
         return self
+
+    def initial_geometry(self) -> tuple[float, float, float]:
+        """Initial (range m, LOS bearing deg, LOS elevation deg) of the target from the chaser."""
+        c, t, g = self.chaser, self.target, self.geometry
+        dn, de, dh = t.north_m - c.north_m, t.east_m - c.east_m, t.altitude_m - c.altitude_m
+        rng = math.sqrt(dn * dn + de * de + dh * dh)
+        bearing = math.degrees(math.atan2(de, dn))
+        elevation = math.degrees(math.atan2(dh, math.hypot(dn, de))) if rng > 0 else 0.0
+        return (
+            g.range_m if g.range_m is not None else rng,
+            g.los_bearing_deg if g.los_bearing_deg is not None else bearing,
+            g.los_elevation_deg if g.los_elevation_deg is not None else elevation,
+        )
+
+    def target_position_m(self) -> tuple[float, float, float]:
+        """The target's initial (north, east, altitude) in m, with ``geometry`` applied."""
+        g, t = self.geometry, self.target
+        if g.range_m is None and g.los_bearing_deg is None and g.los_elevation_deg is None:
+            return t.north_m, t.east_m, t.altitude_m
+        rng, bearing, elevation = self.initial_geometry()
+        c = self.chaser
+        horiz = rng * math.cos(math.radians(elevation))
+        return (
+            c.north_m + horiz * math.cos(math.radians(bearing)),
+            c.east_m + horiz * math.sin(math.radians(bearing)),
+            c.altitude_m + rng * math.sin(math.radians(elevation)),
+        )
 
     def controller_params(self, kind: str | None = None) -> SMIGC | PPGDI:
         """The parameter object of the scenario's law (or of ``kind``)."""

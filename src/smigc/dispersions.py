@@ -1,0 +1,144 @@
+"""Dispersions: distributions over dotted scenario paths, sampled reproducibly.
+
+A ``[dispersions]`` table maps dotted paths into the scenario (``"chaser.heading_deg"``,
+``"target.maneuver.kind"``, ``"model.aero_scale"``, ``"geometry.range_m"`` ...) to one
+distribution each: ``{ uniform = [low, high] }``, ``{ normal = [mean, sigma] }`` or
+``{ choice = [a, b, ...] }``. Engagement ``i`` of a campaign with seed ``s`` draws from
+``numpy.random.default_rng(SeedSequence([s, i]))`` in sorted path order, so a member's
+sample never depends on how the campaign was cut into chunks or spread over workers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel
+
+from smigc.scenario import Scenario, scenario_from_dict
+
+KINDS = ("uniform", "normal", "choice")
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """One distribution over one scenario path."""
+
+    path: str
+    kind: str
+    args: tuple
+
+    def sample(self, rng: np.random.Generator):
+        """One draw (a float, or an element of the choice list)."""
+        if self.kind == "uniform":
+            return float(rng.uniform(self.args[0], self.args[1]))
+        if self.kind == "normal":
+            return float(rng.normal(self.args[0], self.args[1]))
+        return self.args[int(rng.integers(len(self.args)))]
+
+    def to_dict(self) -> dict:
+        return {self.kind: list(self.args)}
+
+
+def _field_exists(path: str) -> bool:
+    model: type[BaseModel] | None = Scenario
+    for part in path.split("."):
+        if model is None or part not in model.model_fields:
+            return False
+        annotation = model.model_fields[part].annotation
+        model = annotation if isinstance(annotation, type) and issubclass(annotation, BaseModel) else None
+    return model is None
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{where}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def parse_dispersions(table: dict, *, source: str = "dispersions") -> tuple[Dispersion, ...]:
+    """Validate a ``[dispersions]`` table; every error names the offending key."""
+    if not isinstance(table, dict):
+        raise ValueError(f"{source}: [dispersions] must be a table of 'path = {{ kind = [...] }}'")
+    out = []
+    for path in sorted(table):
+        spec = table[path]
+        where = f"{source}: dispersions.{path}"
+        if path == "name" or not _field_exists(path):
+            raise ValueError(f"{where}: unknown parameter (not a field of the scenario)")
+        if not isinstance(spec, dict) or len(spec) != 1:
+            raise ValueError(f"{where}: give exactly one distribution, e.g. {{ uniform = [low, high] }}")
+        ((kind, args),) = spec.items()
+        if kind not in KINDS:
+            raise ValueError(f"{where}: unknown distribution {kind!r} (expected {', '.join(KINDS)})")
+        if not isinstance(args, list):
+            raise ValueError(f"{where}: {kind} takes a list, got {args!r}")
+        if kind == "uniform":
+            if len(args) != 2:
+                raise ValueError(f"{where}: uniform takes [low, high]")
+            lo, hi = (_number(a, where) for a in args)
+            if lo > hi:
+                raise ValueError(f"{where}: uniform low {lo} is greater than high {hi}")
+            args = (lo, hi)
+        elif kind == "normal":
+            if len(args) != 2:
+                raise ValueError(f"{where}: normal takes [mean, sigma]")
+            mu, sigma = (_number(a, where) for a in args)
+            if sigma < 0.0:
+                raise ValueError(f"{where}: normal sigma must be >= 0, got {sigma}")
+            args = (mu, sigma)
+        else:
+            if not args:
+                raise ValueError(f"{where}: choice needs at least one value")
+            args = tuple(args)
+        out.append(Dispersion(path, kind, args))
+    return tuple(out)
+
+
+def _set_path(data: dict, path: str, value) -> None:
+    node = data
+    parts = path.split(".")
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+    node[parts[-1]] = value
+
+
+def engagement_seed(campaign_seed: int, index: int) -> int:
+    """The engagement's own seed (also its sensor-noise seed), from the campaign seed."""
+    return int(np.random.SeedSequence([campaign_seed, index]).generate_state(1, dtype=np.uint64)[0] >> np.uint64(12))
+
+
+def sample_member(
+    base: Scenario, dispersions: tuple[Dispersion, ...], campaign_seed: int, index: int
+) -> tuple[dict, Scenario | str]:
+    """Engagement ``index``: its sampled values and its scenario (or why it is invalid)."""
+    rng = np.random.default_rng(np.random.SeedSequence([campaign_seed, index]))
+    values = {d.path: d.sample(rng) for d in dispersions}
+    data = base.model_dump(mode="python")
+    for path, value in values.items():
+        _set_path(data, path, value)
+    if "sensors.seed" not in values:
+        data["sensors"]["seed"] = engagement_seed(campaign_seed, index)
+    try:
+        return values, scenario_from_dict(data, source=f"engagement {index}")
+    except ValueError as exc:
+        return values, str(exc)
+
+
+def check_against(base: Scenario, dispersions: tuple[Dispersion, ...], *, source: str = "dispersions") -> None:
+    """Reject dispersions whose values cannot fit their field (e.g. text for a number).
+
+    Each choice value, the uniform bounds and the normal mean are tried on the nominal
+    scenario; a value that fails validation is a bad spec, named by its key.
+    """
+    for d in dispersions:
+        trial = d.args if d.kind == "choice" else (d.args[0],) if d.kind == "normal" else d.args
+        for value in trial:
+            data = base.model_dump(mode="python")
+            _set_path(data, d.path, value)
+            try:
+                scenario_from_dict(data)
+            except ValueError as exc:
+                msg = str(exc).split(": ", 1)[-1]
+                raise ValueError(f"{source}: dispersions.{d.path}: value {value!r} does not fit: {msg}") from None

@@ -1,0 +1,138 @@
+"""Campaign figures: settling-time histograms, LOS error vs settling, departed geometries."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+CAMPAIGN_FIGURES = {
+    "settling": "mc_settling_histograms.png",
+    "los_vs_settling": "mc_los_error_vs_settling.png",
+    "departures": "mc_departed_geometries.png",
+}
+_TITLES = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}
+
+
+def _laws(frame):
+    return list(dict.fromkeys(frame["controller"]))
+
+
+def figure_settling(frame):
+    """Histograms of the LOS (5 deg, 1 deg) and range settling times, one row per law."""
+    laws = _laws(frame)
+    cols = (
+        ("los_below_5deg_after_s", "LOS < 5 deg after [s]"),
+        ("los_below_1deg_after_s", "LOS < 1 deg after [s]"),
+        ("range_within_10m_after_s", "range within 10 m after [s]"),
+    )
+    fig, axes = plt.subplots(len(laws), 3, figsize=(13, 3.2 * len(laws)), squeeze=False)
+    for i, law in enumerate(laws):
+        sub = frame[(frame["controller"] == law) & (frame["status"] == "completed")]
+        for j, (name, label) in enumerate(cols):
+            values = sub[name].dropna().to_numpy()
+            ax = axes[i, j]
+            if len(values):
+                ax.hist(values, bins=min(50, max(5, len(values) // 20)), color="tab:blue", alpha=0.8)
+            never = int(sub[name].isna().sum())
+            ax.set_title(f"{_TITLES.get(law, law)}: {len(values)} settled, {never} never", fontsize="medium")
+            ax.set_xlabel(label)
+            ax.set_ylabel("engagements")
+    fig.tight_layout()
+    return fig
+
+
+def _status_colors(statuses):
+    labels = sorted(set(statuses), key=lambda s: (s != "completed", s))
+    cmap = plt.get_cmap("tab10")
+    return {lab: ("tab:green" if lab == "completed" else cmap((k + 1) % 10)) for k, lab in enumerate(labels)}
+
+
+def figure_los_vs_settling(frame):
+    """Initial LOS error against LOS (1 deg) settling time, coloured by status.
+
+    Engagements that never settled (or stopped) are drawn at the top edge.
+    """
+    laws = _laws(frame)
+    fig, axes = plt.subplots(1, len(laws), figsize=(6.5 * len(laws), 4.8), squeeze=False)
+    colors = _status_colors(frame["status"])
+    for j, law in enumerate(laws):
+        sub = frame[frame["controller"] == law]
+        ax = axes[0, j]
+        settle = sub["los_below_1deg_after_s"].to_numpy(dtype=float)
+        top = np.nanmax(settle) * 1.08 if np.isfinite(settle).any() else 1.0
+        for status, color in colors.items():
+            part = sub[sub["status"] == status]
+            if part.empty:
+                continue
+            y = part["los_below_1deg_after_s"].to_numpy(dtype=float)
+            never = ~np.isfinite(y)
+            y = np.where(never, top, y)
+            ax.scatter(part["initial_los_error_deg"], y, s=8, color=color, label=f"{status} ({len(part)})", alpha=0.7)
+        ax.axhline(top, color="grey", lw=0.5, ls=":")
+        ax.set_xlabel("initial LOS error [deg]")
+        ax.set_ylabel("LOS < 1 deg after [s] (top line: never)")
+        ax.set_title(_TITLES.get(law, law))
+        ax.legend(fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def figure_departures(frame):
+    """Initial LOS bearing (relative to the chaser's heading) and elevation of every
+    engagement; the ones that did not complete are coloured by reason."""
+    laws = _laws(frame)
+    fig, axes = plt.subplots(1, len(laws), figsize=(6.5 * len(laws), 4.8), squeeze=False)
+    colors = _status_colors(frame["status"])
+    for j, law in enumerate(laws):
+        sub = frame[frame["controller"] == law]
+        ax = axes[0, j]
+        heading = sub["chaser.heading_deg"] if "chaser.heading_deg" in sub else 0.0
+        rel = ((sub["initial_los_bearing_deg"] - heading + 180.0) % 360.0) - 180.0
+        ok = sub["status"] == "completed"
+        ax.scatter(
+            rel[ok],
+            sub.loc[ok, "initial_los_elevation_deg"],
+            s=6,
+            color="lightgrey",
+            label=f"completed ({int(ok.sum())})",
+        )
+        for status, color in colors.items():
+            if status == "completed":
+                continue
+            part = sub["status"] == status
+            if part.any():
+                ax.scatter(
+                    rel[part],
+                    sub.loc[part, "initial_los_elevation_deg"],
+                    s=14,
+                    color=color,
+                    label=f"{status} ({int(part.sum())})",
+                )
+        ax.set_xlabel("initial LOS bearing relative to chaser heading [deg]")
+        ax.set_ylabel("initial LOS elevation [deg]")
+        ax.set_title(f"{_TITLES.get(law, law)}: initial geometries")
+        ax.legend(fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def write_campaign_figures(frame, out_dir: str | Path, dpi: int = 100) -> list[Path]:
+    """Save the three campaign figures as PNG; returns the paths."""
+    out = Path(out_dir)
+    paths = []
+    for key, maker in (
+        ("settling", figure_settling),
+        ("los_vs_settling", figure_los_vs_settling),
+        ("departures", figure_departures),
+    ):
+        fig = maker(frame)
+        path = out / CAMPAIGN_FIGURES[key]
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
+        paths.append(path)
+    return paths

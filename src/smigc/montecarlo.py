@@ -1,0 +1,345 @@
+"""Monte Carlo campaigns: dispersed engagements in chunks, locally or on a Dask cluster.
+
+A campaign is a base scenario, its dispersions, a seed, a size and the law(s) to fly.
+It is cut into chunks of consecutive engagements; each chunk is one compiled batch call
+(:func:`smigc.batch.run`) and is written to ``DIR/chunks/`` as soon as it finishes, so an
+interrupted campaign resumes without redoing or losing work. Engagement ``i`` depends
+only on (seed, i), so results are identical whatever the chunking or the workers.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from smigc import __version__
+from smigc.dispersions import Dispersion, check_against, engagement_seed, parse_dispersions, sample_member
+from smigc.scenario import PRESETS, Scenario, scenario_from_dict
+
+CAMPAIGN_FILE = "campaign.json"
+RESULTS_FILE = "results.parquet"
+SUMMARY_FILE = "summary.json"
+CHUNK_DIR = "chunks"
+
+DEFAULT_CHUNK = 100
+"""Engagements per chunk: ~2 s of work for paper-like engagements, so scheduling is < 1 %."""
+
+DASK_MALLOC_TRIM_THRESHOLD = "134217728"
+"""MALLOC_TRIM_THRESHOLD_ given to Dask workers (Dask's default, 65536, trims the heap
+after every free; see benchmarks/bench_montecarlo.py for the measurement)."""
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """What to fly: a validated base scenario, its dispersions, size, seed and laws."""
+
+    base: Scenario
+    dispersions: tuple[Dispersion, ...]
+    n: int
+    seed: int
+    controllers: tuple[str, ...]
+    chunk_size: int = DEFAULT_CHUNK
+
+    def to_json(self) -> dict:
+        """Everything needed to rebuild the campaign (and replay any member)."""
+        return {
+            "smigc_version": __version__,
+            "base": self.base.model_dump(mode="json"),
+            "dispersions": {d.path: d.to_dict() for d in self.dispersions},
+            "n": self.n,
+            "seed": self.seed,
+            "controllers": list(self.controllers),
+            "chunk_size": self.chunk_size,
+        }
+
+    @classmethod
+    def from_json(cls, data: dict) -> Campaign:
+        return cls(
+            base=scenario_from_dict(data["base"], source=CAMPAIGN_FILE),
+            dispersions=parse_dispersions(data["dispersions"], source=CAMPAIGN_FILE),
+            n=int(data["n"]),
+            seed=int(data["seed"]),
+            controllers=tuple(data["controllers"]),
+            chunk_size=int(data["chunk_size"]),
+        )
+
+    def identity(self) -> str:
+        """Hash of what determines the results (not the chunking): resume must match it."""
+        d = self.to_json()
+        d.pop("chunk_size")
+        d.pop("smigc_version")
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+    @property
+    def n_chunks(self) -> int:
+        return math.ceil(self.n / self.chunk_size)
+
+    def chunk_bounds(self, c: int) -> tuple[int, int]:
+        return c * self.chunk_size, min((c + 1) * self.chunk_size, self.n)
+
+    def member(self, index: int, controller: str | None = None) -> tuple[dict, Scenario | str]:
+        """Sampled values and scenario of engagement ``index`` (flown by ``controller``)."""
+        if not 0 <= index < self.n:
+            raise ValueError(f"--engagement must be in 0..{self.n - 1}, got {index}")
+        values, scenario = sample_member(self.base, self.dispersions, self.seed, index)
+        if isinstance(scenario, Scenario) and controller is not None:
+            scenario = scenario.with_controller(controller)
+        return values, scenario
+
+
+def load_campaign_spec(spec: str | Path) -> tuple[Scenario, tuple[Dispersion, ...]]:
+    """A scenario TOML with an optional ``[dispersions]`` table (or the preset ``paper``)."""
+    from importlib import resources
+
+    if isinstance(spec, str) and spec in PRESETS:
+        text = resources.files("smigc").joinpath(f"scenarios/{spec}.toml").read_text()
+        source, name = f"preset {spec!r}", spec
+    else:
+        path = Path(spec)
+        if not path.is_file():
+            raise ValueError(f"scenario {str(spec)!r}: no such preset or file (presets: {', '.join(PRESETS)})")
+        text, source, name = path.read_text(), str(path), path.stem
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{source}: invalid TOML: {exc}") from None
+    table = data.pop("dispersions", {})
+    base = scenario_from_dict(data, source=source, name=name)
+    dispersions = parse_dispersions(table, source=source)
+    check_against(base, dispersions, source=source)
+    return base, dispersions
+
+
+def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = None) -> tuple[int, int]:
+    """Fly chunk ``c`` of a campaign and write it to ``out_dir/chunks`` (atomically).
+
+    Runs on a Dask worker or in-process; returns (chunk, engagements flown).
+    """
+    import pandas as pd
+
+    if threads is not None:
+        import numba
+
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    from smigc import batch
+
+    campaign = Campaign.from_json(campaign_json)
+    lo, hi = campaign.chunk_bounds(c)
+    frames = []
+    for law in campaign.controllers:
+        rows = [campaign.member(i, law) for i in range(lo, hi)]
+        scenarios = [s for _, s in rows if isinstance(s, Scenario)]
+        flown = batch.run(scenarios)
+        frames.append(_chunk_frame(campaign, lo, hi, law, rows, flown))
+    frame = pd.concat(frames, ignore_index=True)
+    path = Path(out_dir) / CHUNK_DIR / f"chunk-{c:06d}.parquet"
+    tmp = path.with_suffix(".tmp")
+    frame.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+    return c, hi - lo
+
+
+def _chunk_frame(campaign, lo, hi, law, rows, flown):
+    import pandas as pd
+
+    from smigc.metrics import METRIC_NAMES
+    from smigc.result import Status
+
+    n = hi - lo
+    records: dict[str, list] = {
+        "engagement": list(range(lo, hi)),
+        "seed": [engagement_seed(campaign.seed, i) for i in range(lo, hi)],
+        "controller": [law] * n,
+    }
+    for d in campaign.dispersions:
+        records[d.path] = [values[d.path] for values, _ in rows]
+    geometry = [s.initial_geometry() if isinstance(s, Scenario) else (math.nan,) * 3 for _, s in rows]
+    records["initial_range_m"] = [g[0] for g in geometry]
+    records["initial_los_bearing_deg"] = [g[1] for g in geometry]
+    records["initial_los_elevation_deg"] = [g[2] for g in geometry]
+    status, message = [], []
+    metrics = {name: [] for name in METRIC_NAMES}
+    j = 0
+    for _, s in rows:
+        if not isinstance(s, Scenario):
+            status.append("invalid_sample")
+            message.append(s)
+            for name in METRIC_NAMES:
+                metrics[name].append(math.nan)
+            continue
+        status.append("untrimmable" if j in flown.errors else Status(int(flown.status[j])).label)
+        message.append(flown.messages[j])
+        for name in METRIC_NAMES:
+            metrics[name].append(float(flown.metrics[name][j]))
+        j += 1
+    records["status"] = status
+    records["message"] = message
+    records.update(metrics)
+    return pd.DataFrame(records)
+
+
+def prepare(campaign: Campaign, out: Path, *, resume: bool) -> set[int]:
+    """Create (or check, on resume) the campaign folder; returns the chunks already done."""
+    chunks = out / CHUNK_DIR
+    meta = out / CAMPAIGN_FILE
+    if resume:
+        if not meta.is_file():
+            raise ValueError(f"--resume: {out} holds no campaign to resume ({CAMPAIGN_FILE} missing)")
+        old = Campaign.from_json(json.loads(meta.read_text()))
+        if old.identity() != campaign.identity():
+            raise ValueError(f"--resume: {out} holds a different campaign (scenario, dispersions, n, seed or laws)")
+        if old.chunk_size != campaign.chunk_size:
+            raise ValueError(f"--resume: chunk size must stay {old.chunk_size} (was changed to {campaign.chunk_size})")
+    elif meta.exists() or (chunks.exists() and any(chunks.iterdir())):
+        raise ValueError(f"--out {out} already holds a campaign: pass --resume, or choose another folder")
+    chunks.mkdir(parents=True, exist_ok=True)
+    for tmp in chunks.glob("*.tmp"):
+        tmp.unlink()
+    meta.write_text(json.dumps(campaign.to_json(), indent=2) + "\n")
+    return {int(p.stem.split("-")[1]) for p in chunks.glob("chunk-*.parquet")}
+
+
+def execute(
+    campaign: Campaign,
+    out: Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: bool = False,
+) -> dict:
+    """Run (or resume) a campaign into ``out`` and aggregate it; returns the summary.
+
+    ``workers=0`` flies the chunks in this process (all cores through numba threads);
+    otherwise a local Dask cluster with ``workers`` processes (default: one per core),
+    or the existing cluster at ``scheduler``.
+    """
+    done = prepare(campaign, out, resume=resume)
+    todo = [c for c in range(campaign.n_chunks) if c not in done]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=campaign.n * len(campaign.controllers), unit="eng", desc="engagements", smoothing=0.1)
+        bar.update(
+            sum(campaign.chunk_bounds(c)[1] - campaign.chunk_bounds(c)[0] for c in done) * len(campaign.controllers)
+        )
+    start = time.perf_counter()
+    spec = campaign.to_json()
+    try:
+        if todo and workers == 0 and scheduler is None:
+            for c in todo:
+                _, count = run_chunk(spec, c, str(out))
+                if bar is not None:
+                    bar.update(count * len(campaign.controllers))
+        elif todo:
+            _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers))
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - start
+    return aggregate(campaign, out, wall_time_s=wall)
+
+
+def _run_dask(spec, todo, out, workers, scheduler, bar, laws):
+    import dask
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is not None:
+        client = Client(scheduler, timeout="20s")
+        threads = None
+    else:
+        n = workers or os.cpu_count() or 1
+        with dask.config.set(
+            {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": DASK_MALLOC_TRIM_THRESHOLD}
+        ):
+            cluster = LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+            )
+        client = Client(cluster)
+        threads = 1
+    try:
+        futures = [
+            client.submit(
+                run_chunk, spec, c, str(out.resolve()), threads, key=f"smigc-chunk-{c}", retries=3, pure=False
+            )
+            for c in todo
+        ]
+        for fut in as_completed(futures):
+            _, count = fut.result()
+            if bar is not None:
+                bar.update(count * laws)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+PERCENTILES = (5, 25, 50, 75, 95)
+SETTLING = ("los_below_5deg_after_s", "los_below_1deg_after_s", "range_within_10m_after_s")
+PEAKS = ("peak_alpha_deg", "peak_abs_beta_deg", "peak_load_factor_g")
+
+
+def summarize(frame) -> dict:
+    """Campaign statistics of one law: rates, percentiles, departures by reason."""
+    n = len(frame)
+    completed = frame["status"] == "completed"
+    conv5 = completed & frame["los_below_5deg_after_s"].notna()
+    conv1 = completed & frame["los_below_1deg_after_s"].notna()
+    out = {
+        "engagements": n,
+        "completed": int(completed.sum()),
+        "convergence_rate": float(conv1.mean()) if n else math.nan,
+        "convergence_rate_5deg": float(conv5.mean()) if n else math.nan,
+        "percentiles": list(PERCENTILES),
+    }
+    for name in SETTLING + PEAKS:
+        values = frame.loc[completed, name].dropna().to_numpy()
+        out[name] = (
+            {f"p{p}": float(v) for p, v in zip(PERCENTILES, np.percentile(values, PERCENTILES), strict=True)}
+            if len(values)
+            else {f"p{p}": None for p in PERCENTILES}
+        )
+    out["departures_by_reason"] = {k: int(v) for k, v in frame.loc[~completed, "status"].value_counts().items()}
+    return out
+
+
+def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None) -> dict:
+    """Concatenate the chunks into results.parquet, write summary.json and the figures."""
+    import pandas as pd
+
+    from smigc.mc_plots import write_campaign_figures
+
+    files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
+    if len(files) != campaign.n_chunks:
+        raise RuntimeError(f"{len(files)} of {campaign.n_chunks} chunks are on disk; resume with --resume")
+    frame = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    frame = frame.sort_values(["controller", "engagement"], kind="stable").reset_index(drop=True)
+    frame.to_parquet(out / RESULTS_FILE, index=False)
+    summary = {
+        "engagements": campaign.n,
+        "seed": campaign.seed,
+        "controllers": list(campaign.controllers),
+        "dispersions": {d.path: d.to_dict() for d in campaign.dispersions},
+        "wall_time_s": wall_time_s,
+        "smigc_version": __version__,
+        "by_controller": {law: summarize(frame[frame["controller"] == law]) for law in campaign.controllers},
+    }
+    from smigc.result import _jsonable
+
+    (out / SUMMARY_FILE).write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+    write_campaign_figures(frame, out)
+    return summary
