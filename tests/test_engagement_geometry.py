@@ -4,10 +4,10 @@ The engine's context (``smigc.control.common.observe``) gives the LOS in velocit
 the wind-axis angles and their "exact" rates, and the inputs of the surfaces' primed
 derivatives s1' = a gamma_dot + b1, s2' = a lambda_dot cos(gamma) + b2. Here every one of
 those is recomputed with numpy from the raw engine state (positions, Euler angles, body
-velocity), and every rate is compared against a 4th-order central finite difference of
-the corresponding angle or surface along a short trajectory flown by the engine itself
-(``smigc.engine.rk4_step`` forwards and backwards from states sampled along the paper's
-engagement).
+velocity), and every rate is compared against central finite differences of the angle or
+surface: (1) 4th-order differences around states sampled along the paper's engagement
+(flown by the engine), the chaser moved +-h by RK4 of the public model with the controls
+held; (2) 2nd-order differences along a whole 1 kHz trajectory stepped by the engine.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from smigc import engine as E
 from smigc import frames
 from smigc.control import common as cc
 from smigc.f16 import kernels
+from smigc.f16.model import stevens_lewis_xdot
 from smigc.f16.tables import packed_tables
 from smigc.scenario import load_scenario, scenario_from_dict
 from smigc.sim import pack
@@ -163,7 +164,9 @@ def generic_states(n, seed):
         Pi = P.copy()
         Pi[E.P_TGT_SPEED] = rng.uniform(300.0, 600.0)
         Pi[E.P_TGT_GAMMA] = math.radians(rng.uniform(-20.0, 20.0))
-        out.append((0.0, S, np.array([0.0, 0.0, 0.0, 0.0, 0.6]), Pi))
+        C = np.zeros(E.C_SIZE)
+        C[E.C_THROTTLE] = 0.6
+        out.append((0.0, S, C, Pi))
     return out
 
 
@@ -184,14 +187,30 @@ def observe(S, C, P):
     return cc.observe(S, C[E.C_THROTTLE], P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T)
 
 
+def _rk4_plant(x, u, xcg, dt):
+    """One RK4 step of the chaser's 13 states with the controls held (public model front)."""
+    f = lambda y: stevens_lewis_xdot(y, u, xcg=xcg)  # noqa: E731
+    k1 = f(x)
+    k2 = f(x + 0.5 * dt * k1)
+    k3 = f(x + 0.5 * dt * k2)
+    k4 = f(x + dt * k3)
+    return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
 def neighbours(t, S, C, P, h=H_FD):
-    """States at t-2h, t-h, t+h, t+2h, flown by the engine's RK4 under held commands."""
-    cmd = S[E.S_SURF : E.S_SURF + 3] + np.array([1.0, -0.5, 0.7])  # surfaces move too
-    work = np.empty((5, E.S_SIZE))
+    """Engagement states at t-2h, t-h, t+h, t+2h: the chaser flown by RK4 under held
+    controls (steps of h), the straight-flying target moved along its velocity."""
+    u = np.array([C[E.C_THROTTLE], *S[E.S_SURF : E.S_SURF + 3]])
+    vts, gt, psi_t = P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], S[E.S_TGT + 3]
+    v_t = vts * np.array([math.cos(gt) * math.cos(psi_t), math.cos(gt) * math.sin(psi_t), math.sin(gt)])
     out = []
     for m in (-2, -1, 1, 2):
+        x = S[:13].copy()
+        for _ in range(abs(m)):
+            x = _rk4_plant(x, u, P[E.P_XCG], math.copysign(h, m))
         Sm = S.copy()
-        E.rk4_step(Sm, cmd, C[E.C_THROTTLE], P, T, t, m * h, work)
+        Sm[:13] = x
+        Sm[E.S_TGT : E.S_TGT + 3] += m * h * v_t
         out.append(Sm)
     return out
 
@@ -232,7 +251,7 @@ def test_context_geometry_matches_numpy(samples):
 
 def test_context_forces_match_the_model(samples):
     """Lift, drag, side force, thrust, qbar*S, C_L_alpha and load factor from the tables."""
-    for t, S, C, P in samples:
+    for _, S, C, P in samples:
         ctx, _, _ = observe(S, C, P)
         vt, alpha, beta = S[0], S[1], S[2]
         el, ail, rdr = S[E.S_SURF : E.S_SURF + 3]
@@ -249,12 +268,12 @@ def test_context_forces_match_the_model(samples):
         assert ctx[cc.I_MACH] == pytest.approx(mach, rel=1e-12)
         assert ctx[cc.I_THRUST] == pytest.approx(kernels.thrust(S[12], S[11], mach, T), rel=1e-12)
 
-        def lift_coef(a):
-            cxa, _, cza, _, _, _ = kernels.aero_coefficients(vt, a, beta, S[6], S[7], S[8], el, ail, rdr, P[E.P_XCG], T)
-            return -cza * math.cos(a) + cxa * math.sin(a)
-
         h = math.radians(0.01)
-        assert ctx[cc.I_CLA] == pytest.approx((lift_coef(alpha + h) - lift_coef(alpha - h)) / (2 * h), rel=1e-9)
+        cl = []
+        for a in (alpha + h, alpha - h):
+            cxa, _, cza, _, _, _ = kernels.aero_coefficients(vt, a, beta, S[6], S[7], S[8], el, ail, rdr, P[E.P_XCG], T)
+            cl.append(-cza * math.cos(a) + cxa * math.sin(a))
+        assert ctx[cc.I_CLA] == pytest.approx((cl[0] - cl[1]) / (2 * h), rel=1e-9)
         load = (ctx[cc.I_LIFT] + ctx[cc.I_THRUST] * math.sin(alpha)) / (kernels.MASS_SLUG * 32.17)
         assert ctx[cc.I_LOAD] == pytest.approx(load, rel=1e-12)
 
@@ -360,3 +379,52 @@ def test_trajectory_history_angles_agree_with_positions():
     np.testing.assert_allclose(gamma, res["gamma_deg"][1:-1], atol=2e-3)
     np.testing.assert_allclose(speed, res["speed_mps"][1:-1], rtol=1e-4)
     assert np.ptp(res["heading_deg"]) > 30.0  # the run really turns
+
+
+@pytest.fixture(scope="module")
+def fine_trajectory():
+    """The paper's engagement flown by the engine at dt = 1 ms, every state recorded."""
+    sc = scenario_from_dict({"simulation": {"duration_s": 4.0, "step_s": 0.001}})
+    packed = pack(sc)
+    S, C, P = packed.state.copy(), packed.controller_state.copy(), packed.params
+    M = np.zeros(E.M_SIZE)
+    E.init_metrics(M)
+    no_hist = np.zeros((0, E.H_SIZE))
+    states, throttles = [S.copy()], [C[E.C_THROTTLE]]
+    for k in range(4000):
+        assert E.run_steps(S, C, P, T, M, k, k + 1, no_hist) == E.STATUS_RUNNING
+        states.append(S.copy())
+        throttles.append(C[E.C_THROTTLE])
+    return P, states, throttles
+
+
+def test_primed_rates_along_the_engine_trajectory(fine_trajectory):
+    """Central differences of s1, s2, gamma, lambda, mu along the recorded 1 kHz trajectory."""
+    P, states, throttles = fine_trajectory
+    dt = P[E.P_DT]
+    geo = [geometry(S, P) for S in states]
+    s1 = np.array([g["s1"] for g in geo])
+    s2 = np.array([g["s2"] for g in geo])
+    gam = np.array([g["gamma"] for g in geo])
+    lam = np.unwrap([g["lam"] for g in geo])
+    mu = np.unwrap([g["mu"] for g in geo])
+    worst = {"s1": 0.0, "s2": 0.0, "tan": 0.0, "gdot": 0.0, "ldot": 0.0, "mudot": 0.0}
+    for k in range(1, len(states) - 1, 7):
+        ctx, _, _ = cc.observe(states[k], throttles[k], P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T)
+        scale = ctx[cc.I_V] / ctx[cc.I_RANGE]
+        s1p, s2p = primed_rates(ctx)
+        t1, t2 = primed_rates(ctx, use_tan=True)
+        fd1 = (s1[k + 1] - s1[k - 1]) / (2 * dt)
+        fd2 = (s2[k + 1] - s2[k - 1]) / (2 * dt)
+        worst["s1"] = max(worst["s1"], abs(s1p - fd1) / scale)
+        worst["s2"] = max(worst["s2"], abs(s2p - fd2) / scale)
+        worst["tan"] = max(worst["tan"], abs(t1 - fd1) / scale, abs(t2 - fd2) / scale)
+        worst["gdot"] = max(worst["gdot"], abs(ctx[cc.I_GDOT] - (gam[k + 1] - gam[k - 1]) / (2 * dt)))
+        worst["ldot"] = max(
+            worst["ldot"], abs(ctx[cc.I_LDOTCG] - math.cos(gam[k]) * (lam[k + 1] - lam[k - 1]) / (2 * dt))
+        )
+        worst["mudot"] = max(worst["mudot"], abs(ctx[cc.I_MUDOT] - (mu[k + 1] - mu[k - 1]) / (2 * dt)))
+    # second-order differences across the zero-order-hold kinks of the 1 ms commands: ~1e-4
+    assert worst["s1"] < 3e-4 and worst["s2"] < 3e-4, worst
+    assert worst["tan"] > 3e-3, worst  # the paper's tan(gamma) would not pass
+    assert worst["gdot"] < 1e-4 and worst["ldot"] < 1e-4 and worst["mudot"] < 1e-4, worst

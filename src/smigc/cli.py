@@ -285,3 +285,6 @@ def main(argv: list[str] | None = None) -> int:
     except FileNotFoundError as exc:
         print(f"smigc: error: {exc}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print("smigc: error: not enough memory for this run (shorten simulation.duration_s)", file=sys.stderr)
+        return 2

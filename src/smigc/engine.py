@@ -201,7 +201,7 @@ def init_metrics(M):
 
 
 @njit(cache=_CACHE, inline="always")
-def derivatives(S, cmd_surf, throttle, P, T, t, dS):
+def derivatives(S, cmd_surf, throttle, P, T, t, active, dS):
     """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
     kernels.xdot_perturbed(
         S[:13],
@@ -232,12 +232,13 @@ def derivatives(S, cmd_surf, throttle, P, T, t, dS):
         P[P_TGT_START],
         P[P_TGT_PERIOD],
         t,
+        active,
         dS[S_TGT:],
     )
 
 
 @njit(cache=_CACHE, inline="always")
-def derivatives_reusing(S, cmd_surf, throttle, P, t, xd_plant, dS):
+def derivatives_reusing(S, cmd_surf, throttle, P, t, active, xd_plant, dS):
     """:func:`derivatives` given the plant's derivative at ``S`` under the previous throttle.
 
     Only the engine's power lag depends on the throttle, so it alone is re-evaluated.
@@ -256,6 +257,7 @@ def derivatives_reusing(S, cmd_surf, throttle, P, t, xd_plant, dS):
         P[P_TGT_START],
         P[P_TGT_PERIOD],
         t,
+        active,
         dS[S_TGT:],
     )
 
@@ -274,19 +276,20 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0):
     k4 = work[3]
     tmp = work[4]
     n = S.shape[0]
+    active = t + 0.5 * dt >= P[P_TGT_START]
     if xd0.shape[0] == 13:
-        derivatives_reusing(S, cmd_surf, throttle, P, t, xd0, k1)
+        derivatives_reusing(S, cmd_surf, throttle, P, t, active, xd0, k1)
     else:
-        derivatives(S, cmd_surf, throttle, P, T, t, k1)
+        derivatives(S, cmd_surf, throttle, P, T, t, active, k1)
     for i in range(n):
         tmp[i] = S[i] + 0.5 * dt * k1[i]
-    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, k2)
+    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, active, k2)
     for i in range(n):
         tmp[i] = S[i] + 0.5 * dt * k2[i]
-    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, k3)
+    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, active, k3)
     for i in range(n):
         tmp[i] = S[i] + dt * k3[i]
-    derivatives(tmp, cmd_surf, throttle, P, T, t + dt, k4)
+    derivatives(tmp, cmd_surf, throttle, P, T, t + dt, active, k4)
     for i in range(n):
         S[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     if P[P_ACTUATORS] > 0.5:
@@ -408,6 +411,30 @@ def measure(S, P, k, out):
             out[i] += sig[i] * noise_normal(seed, k, i)
 
 
+@njit(cache=_CACHE, inline="always")
+def _closest_approach(S, xd, P, dt):
+    """Smallest chaser-target distance (ft) over the coming step, both flying straight.
+
+    Sampling the range only at the steps would miss a fly-through: head-on, the two
+    close by several metres per step.
+    """
+    rn = S[S_TGT] - S[9]
+    re = S[S_TGT + 1] - S[10]
+    rh = S[S_TGT + 2] - S[11]
+    vh = P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA])
+    vn = vh * math.cos(S[S_TGT + 3]) - xd[9]
+    ve = vh * math.sin(S[S_TGT + 3]) - xd[10]
+    vu = P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA]) - xd[11]
+    vv = vn * vn + ve * ve + vu * vu
+    tau = 0.0
+    if vv > 0.0:
+        tau = min(max(-(rn * vn + re * ve + rh * vu) / vv, 0.0), dt)
+    dn = rn + vn * tau
+    de = re + ve * tau
+    du = rh + vu * tau
+    return math.sqrt(dn * dn + de * de + du * du)
+
+
 @njit(cache=_CACHE)
 def run_steps(S, C, P, T, M, k0, k1, hist):
     """Fly steps ``k0`` .. ``k1 - 1`` (step ``n_steps`` only records); returns the status.
@@ -460,7 +487,7 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
             )
             if noisy:
                 measure(S, P, k, x_meas)
-                cc.engagement_context(
+                cc.engagement_context_call(
                     x_meas,
                     S[S_SURF : S_SURF + 3],
                     C[C_THROTTLE],
@@ -477,7 +504,7 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
                 ctx[:] = truth
                 Bf[:, :] = Bf_truth
                 xd[:] = xd_truth
-            if truth[cc.I_RANGE] < P[P_COLLISION]:
+            if _closest_approach(S, xd_truth, P, dt) < P[P_COLLISION]:
                 status = STATUS_COLLISION
         if status == STATUS_RUNNING:
             if int(P[P_CONTROLLER]) == CONTROLLER_SMIGC:

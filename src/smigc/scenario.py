@@ -20,6 +20,8 @@ from smigc.control.range_keeper import RangeKeeper
 from smigc.control.smigc import SMIGC
 
 PRESETS = ("paper", "paper-dispersed")
+MAX_STEPS = 2_000_000
+"""Most steps in one run: the history (about 300 bytes a step) then stays under 1 GB."""
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 
@@ -145,6 +147,11 @@ class SimulationConfig(_Strict):
     @model_validator(mode="after")
     def _whole_steps(self):
         n = round(self.duration_s / self.step_s)
+        if n > MAX_STEPS:
+            raise ValueError(
+                f"duration_s {self.duration_s} at step_s {self.step_s} is {n:,} steps; at most {MAX_STEPS:,} "
+                "per run (a history row per step must fit in memory)"
+            )
         if n < 1 or abs(n * self.step_s - self.duration_s) > 1e-6 * self.step_s:
             raise ValueError(f"duration_s ({self.duration_s}) must be a whole number of steps of {self.step_s} s")
         return self

@@ -17,9 +17,13 @@ _CACHE = True
 
 
 @njit(cache=_CACHE, inline="always")
-def target_turn_rate(kind, turn_rate, start_s, period_s, t):
-    """Target heading rate (rad/s) at time ``t`` s; ``kind`` indexes ``MANEUVER_KINDS``."""
-    if kind == 0 or t < start_s:
+def target_turn_rate(kind, turn_rate, start_s, period_s, t, active):
+    """Target heading rate (rad/s) at time ``t`` s; ``kind`` indexes ``MANEUVER_KINDS``.
+
+    ``active`` says whether the manoeuvre has started; the integrator decides it once per
+    step (at the step's midpoint) so that a turn starting on a step boundary is exact.
+    """
+    if kind == 0 or not active:
         return 0.0
     if kind == 1:
         return turn_rate
@@ -27,7 +31,7 @@ def target_turn_rate(kind, turn_rate, start_s, period_s, t):
 
 
 @njit(cache=_CACHE, inline="always")
-def target_derivative(target, speed, gamma, kind, turn_rate, start_s, period_s, t, out):
+def target_derivative(target, speed, gamma, kind, turn_rate, start_s, period_s, t, active, out):
     """d/dt of the target state (north, east, altitude, heading) into ``out``.
 
     ``speed`` in the length unit of ``target`` per second, angles in rad.
@@ -36,4 +40,4 @@ def target_derivative(target, speed, gamma, kind, turn_rate, start_s, period_s, 
     out[0] = speed * cg * math.cos(target[3])
     out[1] = speed * cg * math.sin(target[3])
     out[2] = speed * math.sin(gamma)
-    out[3] = target_turn_rate(kind, turn_rate, start_s, period_s, t)
+    out[3] = target_turn_rate(kind, turn_rate, start_s, period_s, t, active)

@@ -67,7 +67,7 @@ SINGULAR_TOL = 1e-9
 _CACHE = True
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, inline="always")
 def engagement_context(x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, ctx, Bf):
     """Fill ``ctx`` and the control Jacobian ``Bf`` for the current chaser and target.
 
@@ -208,6 +208,12 @@ def matmul3(A, B, out):
 def wrap_angle(a):
     """Angle wrapped to (-pi, pi]."""
     return math.atan2(math.sin(a), math.cos(a))
+
+
+@njit(cache=_CACHE)
+def engagement_context_call(x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, ctx, Bf):
+    """:func:`engagement_context` as a separately compiled function (for cold paths)."""
+    engagement_context(x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, ctx, Bf)
 
 
 def observe(S: np.ndarray, throttle: float, target_speed_ftps: float, target_gamma_rad: float, xcg: float, T):

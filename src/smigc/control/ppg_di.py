@@ -140,7 +140,7 @@ def alpha_for_normal_force(ctx, fn_req, alpha_lo, alpha_hi, vt, beta, q, el, T):
     return a
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, inline="always")
 def ppg_di_step(ctx, Bf, nav, ks0, ks1, ks2, kf0, kf1, kf2, alpha_lo, alpha_hi, T, cmd, guide, scratch):
     """One PPG/DI step (model units); surfaces (aileron, elevator, rudder) deg into ``cmd``.
 

@@ -66,7 +66,7 @@ def throttle_for_thrust(thrust_req, alt, mach, T):
     return min(max(throttle, 0.0), 1.0)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, inline="always")
 def range_keeper_throttle(ctx, rd, k_r, k_v, a_d, dv_min, dv_max, T):
     """Throttle command from the range error (method.md, range keeping); model units.
 

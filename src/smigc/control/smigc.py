@@ -120,7 +120,7 @@ class SMIGCState:
     initialized: bool
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, inline="always")
 def smigc_step(ctx, Bf, omega_n, k, zeta, floor, full_jacobian, sigma_max, initialized, cmd, sigma, scratch):
     """One SMIGC step (model units); surface commands (aileron, elevator, rudder) deg into ``cmd``.
 

@@ -18,6 +18,7 @@ from smigc import units
 from smigc.f16 import kernels
 from smigc.f16.model import check_xcg
 from smigc.f16.tables import packed_tables
+from smigc.f16.trim_kernel import alpha_for_weight, trim_level_newton
 
 LIMITS = {
     "throttle": (0.0, 1.0),
@@ -102,13 +103,8 @@ _RESIDUAL_INDEX = np.array([0, 1, 2, 6, 7, 8])
 
 
 def _alpha_guess(vt, alt, load_factor, T):
-    _, qbar = kernels.air_data(vt, alt)
-    weight = kernels.MASS_SLUG * kernels.G_FTPS2 * load_factor
-    for alpha_deg in np.arange(-5.0, 45.0, 0.5):
-        alpha = alpha_deg / kernels.RTOD
-        if qbar * kernels.S_FT2 * kernels.lift_coefficient(vt, alpha, 0.0, 0.0, 0.0, T) >= weight:
-            return alpha
-    return None
+    alpha = alpha_for_weight(vt, alt, load_factor, T)
+    return None if math.isnan(alpha) else float(alpha)
 
 
 def _solve(vt, alt, gamma, turn_rate, xcg, T):
@@ -126,6 +122,15 @@ def _solve(vt, alt, gamma, turn_rate, xcg, T):
             f"no trim: the lift at {units.ft_to_m(vt):.1f} m/s and {units.ft_to_m(alt):.0f} m cannot carry "
             f"{load:.2f} g below the tables' 45 deg angle of attack (too slow or too high)"
         )
+    if turn_rate == 0.0:
+        z = np.empty(3)
+        if trim_level_newton(vt, alt, gamma, xcg, T, alpha0, z):
+            zz = np.array([z[0], z[1], z[2], 0.0, 0.0, 0.0])
+            x, u = _state(zz, vt, alt, gamma, turn_rate)
+            kernels.xdot(x, u, xcg, T, xd)
+            res = xd[_RESIDUAL_INDEX].copy()
+            if float(np.max(np.abs(res))) < RESIDUAL_TOL:
+                return zz, x, u, res
     best = None
     for throttle0 in (0.3, 0.7, 0.1, 0.95):
         for el0 in (-2.0, -8.0, 3.0):

@@ -1,0 +1,226 @@
+"""PPG/DI baseline (method.md, "Baseline PPG/DI"): each piece against an independent
+transcription, and the fast-loop inversion against the model itself."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from smigc import PPGDI
+from smigc import engine as E
+from smigc.control import common as cc
+from smigc.f16 import kernels
+from smigc.f16.model import stevens_lewis_xdot
+from smigc.f16.tables import packed_tables
+from smigc.scenario import load_scenario
+from smigc.sim import pack
+
+T = packed_tables("textbook")
+G = 32.17  # ft/s^2, the model's gravity
+MASS_SLUG = 1.0 / 1.57e-3
+
+
+def states_along(times, controller="ppg-di"):
+    packed = pack(load_scenario("paper"), controller)
+    S, C, P = packed.state.copy(), packed.controller_state.copy(), packed.params
+    M = np.zeros(E.M_SIZE)
+    E.init_metrics(M)
+    dt = P[E.P_DT]
+    out, k = [], 0
+    for t in sorted(times):
+        kt = round(t / dt)
+        assert E.run_steps(S, C, P, T, M, k, kt, np.zeros((0, E.H_SIZE))) == E.STATUS_RUNNING
+        k = kt
+        out.append((S.copy(), C[E.C_THROTTLE], P))
+    return out
+
+
+def generic_states(n, seed):
+    """Random flight states and target geometries (demands from gentle to saturating)."""
+    packed = pack(load_scenario("paper"), "ppg-di")
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        S = packed.state.copy()
+        S[0] = rng.uniform(400.0, 750.0)
+        S[1] = math.radians(rng.uniform(0.0, 12.0))
+        S[2] = math.radians(rng.uniform(-5.0, 5.0))
+        S[3] = math.radians(rng.uniform(-60.0, 60.0))
+        S[4] = math.radians(rng.uniform(-15.0, 25.0))
+        S[5] = math.radians(rng.uniform(-180.0, 180.0))
+        S[6:9] = np.radians(rng.uniform(-20.0, 20.0, 3))
+        S[11] = rng.uniform(1000.0, 15000.0)
+        S[E.S_SURF : E.S_SURF + 3] = rng.uniform(-8.0, 8.0, 3)
+        dist = math.exp(rng.uniform(math.log(500.0), math.log(20000.0)))
+        direction = rng.normal(size=3)
+        direction[0] += 1.5 * math.cos(S[5])
+        direction[1] += 1.5 * math.sin(S[5])
+        direction /= np.linalg.norm(direction)
+        S[E.S_TGT] = S[9] + dist * direction[0]
+        S[E.S_TGT + 1] = S[10] + dist * direction[1]
+        S[E.S_TGT + 2] = S[11] - 0.5 * dist * direction[2]
+        S[E.S_TGT + 3] = rng.uniform(-math.pi, math.pi)
+        out.append((S, rng.uniform(0.1, 0.9), packed.params))
+    return out
+
+
+@pytest.fixture(scope="module")
+def samples():
+    return states_along([0.0, 0.5, 2.0, 5.0, 12.0, 25.0, 40.0]) + generic_states(40, seed=21)
+
+
+def observe(S, throttle, P):
+    return cc.observe(S, throttle, P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T)
+
+
+def run_law(law, ctx, Bf):
+    out, _ = law.step(ctx, Bf, law.init(), T)
+    return np.array([out.aileron_deg, out.elevator_deg, out.rudder_deg]), np.array(out.diagnostics)
+
+
+def demands(ctx, nav):
+    """Pure pursuit rates and the outer inversion of eqs (9)-(10), from the context."""
+    R, V, gamma = ctx[cc.I_RANGE], ctx[cc.I_V], ctx[cc.I_GAMMA]
+    s1, s2 = -ctx[cc.I_ZR] / R, ctx[cc.I_YR] / R
+    gdot_c = nav * V / R * s1
+    ldot_cg_c = nav * V / R * s2
+    vert = V * gdot_c + G * math.cos(gamma)
+    horiz = V * ldot_cg_c
+    return math.atan2(horiz, vert), MASS_SLUG * math.hypot(vert, horiz)
+
+
+def normal_force(S, alpha, ctx):
+    """qbar S C_L(alpha) + F_T sin(alpha), C_L = -CZ cos(alpha) + CX sin(alpha) from the tables."""
+    vt, beta = S[0], S[2]
+    el, ail, rdr = S[E.S_SURF : E.S_SURF + 3]
+    rho = 2.377e-3 * (1.0 - 0.703e-5 * S[11]) ** 4.14
+    qs = 0.5 * rho * vt * vt * 300.0
+    cx, _, cz, _, _, _ = kernels.aero_coefficients(vt, alpha, beta, S[6], S[7], S[8], el, ail, rdr, 0.35, T)
+    return qs * (-cz * math.cos(alpha) + cx * math.sin(alpha)) + ctx[cc.I_THRUST] * math.sin(alpha)
+
+
+def elevator_cell(el):
+    """Cell of the C_m table in elevator (breakpoints -24..24 deg by 12, edges extrapolated)."""
+    return min(max(math.floor((el + 24.0) / 12.0), 0), 3)
+
+
+def b_s(alpha, beta):
+    ca, sa, tb, cb = math.cos(alpha), math.sin(alpha), math.tan(beta), math.cos(beta)
+    return np.array([[-ca * tb, 1.0, -sa * tb], [sa, 0.0, -ca], [ca / cb, 0.0, sa / cb]])
+
+
+LAWS = [
+    PPGDI(),
+    PPGDI(navigation_constant=3.5, slow_gains_rps=(1.0, 2.5, 4.0), fast_gains_rps=(7.0, 13.0, 17.0)),
+    PPGDI(
+        navigation_constant=0.7,
+        slow_gains_rps=(3.0, 0.5, 1.5),
+        fast_gains_rps=(20.0, 6.0, 9.0),
+        alpha_cmd_limits_deg=(-2.0, 15.0),
+    ),
+]
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_alpha_command_solves_the_normal_force_equation(samples, law):
+    lo, hi = (math.radians(v) for v in law.alpha_cmd_limits_deg)
+    inside = at_limit = 0
+    for S, thr, P in samples:
+        ctx, Bf, _ = observe(S, thr, P)
+        _, (alpha_c, beta_c, _) = run_law(law, ctx, Bf)
+        _, fn_req = demands(ctx, law.navigation_constant)
+        assert beta_c == 0.0
+        assert lo <= alpha_c <= hi
+        if lo < alpha_c < hi:
+            inside += 1
+            assert normal_force(S, alpha_c, ctx) == pytest.approx(fn_req, rel=1e-10)
+        else:
+            at_limit += 1
+            f = normal_force(S, alpha_c, ctx) - fn_req
+            # the request is out of reach in the direction of the limit taken
+            assert (f < 0.0) if alpha_c == hi else (f > 0.0)
+    assert inside >= 10
+    assert at_limit >= 1
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_bank_command_is_atan2_of_the_required_accelerations(samples, law):
+    for S, thr, P in samples:
+        ctx, Bf, _ = observe(S, thr, P)
+        _, (_, _, mu_c) = run_law(law, ctx, Bf)
+        mu_ref, _ = demands(ctx, law.navigation_constant)
+        assert mu_c == pytest.approx(mu_ref, abs=1e-12)
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_fast_loop_inversion_reproduces_kf_times_rate_error(samples, law):
+    """Applying the commanded surfaces to the model gives omega_dot = K_f (omega_c - omega),
+    with omega_c = B_s^-1 [K_s (alpha_c - alpha, -beta, wrap(mu_c - mu)) - d_s]."""
+    ks, kf = np.array(law.slow_gains_rps), np.array(law.fast_gains_rps)
+    checked = 0
+    for S, thr, P in samples:
+        S = S.copy()
+        for _ in range(4):  # move the elevator to (nearly) its command: C_m is piecewise linear in it
+            ctx, Bf, _ = observe(S, thr, P)
+            u, (alpha_c, _, mu_c) = run_law(law, ctx, Bf)
+            if elevator_cell(u[1]) == elevator_cell(S[E.S_SURF]):
+                break
+            S[E.S_SURF] = min(max(u[1], -24.0), 24.0)
+        else:
+            continue
+        checked += 1
+        alpha, beta = ctx[cc.I_ALPHA], ctx[cc.I_BETA]
+        omega = np.array([ctx[cc.I_P], ctx[cc.I_Q], ctx[cc.I_R]])
+        Bs = b_s(alpha, beta)
+        d_s = np.array([ctx[cc.I_ADOT], ctx[cc.I_BDOT], ctx[cc.I_MUDOT]]) - Bs @ omega
+        err = np.array([alpha_c - alpha, -beta, math.remainder(mu_c - ctx[cc.I_MU], 2.0 * math.pi)])
+        omega_c = np.linalg.solve(Bs, ks * err - d_s)
+        xd_new = stevens_lewis_xdot(S[:13].copy(), [thr, u[1], u[0], u[2]], xcg=P[E.P_XCG])
+        expected = kf * (omega_c - omega)
+        np.testing.assert_allclose(xd_new[6:9], expected, rtol=0, atol=1e-9 * (1.0 + np.abs(expected).max()))
+    assert checked >= 20
+
+
+def test_bank_error_is_wrapped():
+    """A bank command across +-180 deg from the bank angle asks for the short way round."""
+    [(S, thr, P)] = states_along([0.0])
+    S = S.copy()
+    S[3] = math.radians(179.0)  # inverted, nearly; the pursuit asks for a bank near -180 - ...
+    S[E.S_TGT + 1] = S[10] - 2000.0  # target to the left and below
+    S[E.S_TGT + 2] = S[11] - 500.0
+    ctx, Bf, _ = observe(S, thr, P)
+    law = PPGDI()
+    _, (_, _, mu_c) = run_law(law, ctx, Bf)
+    raw = mu_c - ctx[cc.I_MU]
+    assert abs(raw) > math.pi  # the unwrapped error would be the long way round
+    wrapped = math.remainder(raw, 2.0 * math.pi)
+    omega = np.array([ctx[cc.I_P], ctx[cc.I_Q], ctx[cc.I_R]])
+    Bs = b_s(ctx[cc.I_ALPHA], ctx[cc.I_BETA])
+    d_s = np.array([ctx[cc.I_ADOT], ctx[cc.I_BDOT], ctx[cc.I_MUDOT]]) - Bs @ omega
+    err = np.array([0.0, -ctx[cc.I_BETA], wrapped])
+    _, (alpha_c, _, _) = run_law(law, ctx, Bf)
+    err[0] = alpha_c - ctx[cc.I_ALPHA]
+    omega_c = np.linalg.solve(Bs, 2.0 * err - d_s)
+    u, _ = run_law(law, ctx, Bf)
+    df = np.array([ctx[cc.I_PDOT], ctx[cc.I_QDOT], ctx[cc.I_RDOT]]) - Bf @ np.array(
+        [ctx[cc.I_AIL], ctx[cc.I_EL], ctx[cc.I_RUD]]
+    )
+    np.testing.assert_allclose(Bf @ u + df, 10.0 * (omega_c - omega), rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"navigation_constant": 0.0}, "navigation_constant"),
+        ({"navigation_constant": float("nan")}, "navigation_constant"),
+        ({"slow_gains_rps": (1.0, -1.0, 1.0)}, "slow_gains_rps"),
+        ({"fast_gains_rps": (1.0, 1.0)}, "fast_gains_rps"),
+        ({"fast_gains_rps": (1.0, float("inf"), 1.0)}, "fast_gains_rps"),
+        ({"alpha_cmd_limits_deg": (10.0, -5.0)}, "alpha_cmd_limits_deg"),
+    ],
+)
+def test_ppg_di_rejects_bad_parameters(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        PPGDI(**kwargs)

@@ -1,0 +1,159 @@
+"""Physical outcomes are statuses, not exceptions (architecture.md, "Results").
+
+A run that departs (method.md, "Known limits") must stop with a non-completed status, a
+one-line message naming the reason and the time, a history holding exactly the steps
+before the stop (all finite), and the metric stop_time_s set.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from smigc import Status, simulate
+from smigc.scenario import scenario_from_dict
+
+DT = 0.01
+
+CASES = {
+    # omega_n beyond pi/2: the nominal law overshoots C_L,max and departs
+    "omega_2.2": ({"controller": {"smigc": {"omega_n_rps": 2.2}}}, None),
+    # target well below the chaser: negative-g push, then departure
+    "target_below": ({"chaser": {"altitude_m": 3000.0}, "target": {"altitude_m": 100.0}}, None),
+    # a chaser starting slow: it cannot hold the speed while manoeuvring
+    "slow_chaser": ({"chaser": {"speed_mps": 62.0}}, None),
+}
+
+REASON_WORDS = {
+    Status.ALPHA_OUT_OF_TABLES: "angle of attack",
+    Status.BETA_OUT_OF_TABLES: "sideslip",
+    Status.SPEED_TOO_LOW: "speed",
+    Status.GROUND: "ground",
+    Status.SINGULAR_CONTROL: "singular",
+    Status.NON_FINITE: "non-finite",
+    Status.PITCH_SINGULAR: "pitch",
+    Status.COLLISION: "target",
+}
+
+
+@pytest.fixture(scope="module", params=list(CASES))
+def stopped(request):
+    data, controller = CASES[request.param]
+    sc = scenario_from_dict({**data, "simulation": {"duration_s": 30.0}})
+    return request.param, simulate(sc, controller)
+
+
+def test_stop_is_a_status_with_a_reason(stopped):
+    name, res = stopped
+    assert res.status not in (Status.COMPLETED, Status.RUNNING)
+    assert not res.completed
+    assert "\n" not in res.message
+    assert REASON_WORDS[res.status] in res.message
+    assert "at t = " in res.message
+    stop = res.metrics["stop_time_s"]
+    assert math.isfinite(stop) and 0.0 < stop < 30.0
+    assert f"{stop:.2f}" in res.message
+
+
+def test_history_holds_the_steps_before_the_stop(stopped):
+    _, res = stopped
+    n = len(res.time_s)
+    stop = res.metrics["stop_time_s"]
+    assert n == round(stop / DT)
+    assert n == res.extra["steps"]
+    np.testing.assert_allclose(res.time_s, np.arange(n) * DT, atol=1e-12)
+    for name, values in res.channels.items():
+        assert len(values) == n, name
+        assert np.isfinite(values).all(), name
+    assert res.metrics["flown_s"] == pytest.approx(stop, abs=1e-9)
+    # settling times cannot be claimed for a run that did not finish
+    assert math.isnan(res.metrics["range_within_10m_after_s"])
+
+
+def test_stop_reason_is_the_one_the_last_rows_approach(stopped):
+    name, res = stopped
+    if res.status == Status.ALPHA_OUT_OF_TABLES:
+        assert np.abs(res["alpha_deg"][-20:]).max() > 30.0
+    elif res.status == Status.SPEED_TOO_LOW:
+        assert res["speed_mps"][-1] < 65.0
+    elif res.status == Status.BETA_OUT_OF_TABLES:
+        assert np.abs(res["beta_deg"][-20:]).max() > 20.0
+
+
+def test_expected_statuses():
+    res = simulate(scenario_from_dict({**CASES["omega_2.2"][0], "simulation": {"duration_s": 30.0}}))
+    assert res.status == Status.ALPHA_OUT_OF_TABLES
+    assert res.metrics["stop_time_s"] < 3.0
+    res = simulate(scenario_from_dict({**CASES["slow_chaser"][0], "simulation": {"duration_s": 30.0}}))
+    assert res.status in (Status.SPEED_TOO_LOW, Status.ALPHA_OUT_OF_TABLES)
+
+
+def test_stopped_run_writes_valid_files(stopped, tmp_path):
+    _, res = stopped
+    res.write_csv(tmp_path / "h.csv")
+    res.write_summary(tmp_path / "s.json")
+    lines = (tmp_path / "h.csv").read_text().splitlines()
+    assert len(lines) == len(res.time_s) + 1
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["status"] == res.status.label
+    assert summary["message"] == res.message
+    assert summary["metrics"]["stop_time_s"] == pytest.approx(res.metrics["stop_time_s"])
+
+
+def test_ppgdi_stops_with_a_status_too():
+    """PPG/DI pursuing a target at ground level flies into the ground: a status, not NaNs."""
+    sc = scenario_from_dict(
+        {
+            "chaser": {"altitude_m": 60.0, "speed_mps": 100.0},
+            "target": {"altitude_m": 0.0},
+            "simulation": {"duration_s": 60.0},
+        }
+    )
+    res = simulate(sc, "ppg-di")
+    assert res.status == Status.GROUND
+    assert "ground" in res.message
+    assert all(np.isfinite(v).all() for v in res.channels.values())
+    assert len(res.time_s) == round(res.metrics["stop_time_s"] / DT)
+    assert res["altitude_m"].min() >= 0.0
+
+
+HEAD_ON = {
+    "chaser": {"north_m": 0.0, "east_m": 0.0, "altitude_m": 1000.0},
+    "target": {"north_m": 300.0, "east_m": 0.0, "altitude_m": 1000.0, "heading_deg": 180.0},
+}
+
+
+def test_head_on_collision_is_a_status_at_a_fine_step():
+    """Both straight and level, head-on: the chaser flies through the target (miss ~1 cm)."""
+    sc = scenario_from_dict({**HEAD_ON, "simulation": {"duration_s": 2.0, "step_s": 0.001}})
+    res = simulate(sc, "ppg-di")
+    assert res.status == Status.COLLISION
+    assert "reached the target" in res.message
+    assert res.metrics["stop_time_s"] == pytest.approx(300.0 / (2 * 154.0), abs=0.01)
+
+
+@pytest.mark.parametrize("controller", ["ppg-di", "smigc"])
+def test_head_on_collision_is_detected_at_the_default_step(controller):
+    sc = scenario_from_dict({**HEAD_ON, "simulation": {"duration_s": 2.0, "step_s": 0.01}})
+    res = simulate(sc, controller)
+    assert res.status == Status.COLLISION
+
+
+def test_target_abeam_at_start_is_singular_control_with_no_rows():
+    """a = -x_R/R = 0 at t = 0: SMIGC is undefined (method.md); PPG/DI is not affected."""
+    data = {
+        "chaser": {"north_m": 0.0, "east_m": 0.0, "altitude_m": 1000.0},
+        "target": {"north_m": 0.0, "east_m": 2000.0, "altitude_m": 1000.0},
+        "simulation": {"duration_s": 5.0},
+    }
+    res = simulate(scenario_from_dict(data))
+    assert res.status == Status.SINGULAR_CONTROL
+    assert "singular" in res.message and "t = 0.00 s" in res.message
+    assert len(res.time_s) == 0
+    assert res.metrics["stop_time_s"] == 0.0
+    assert res.metrics["flown_s"] == 0.0
+    assert math.isnan(res.metrics["los_below_5deg_after_s"])
+    assert simulate(scenario_from_dict(data), "ppg-di").completed
