@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from smigc.f16.tables import (
@@ -356,6 +357,35 @@ def xdot_perturbed(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_sc
 def xdot(x, u, xcg, T, xd):
     """State derivative of one state ``x`` (13) under control ``u`` (4), written to ``xd``."""
     _xdot_impl(x, u[0], u[1], u[2], u[3], xcg, T, xd)
+
+
+@njit(cache=_CACHE, parallel=True)
+def check_inputs(X, U):
+    """First problem in a batch of states and controls, as (code, row); code 0 means none.
+
+    Codes: 1 non-finite state, 2 non-finite control, 3 airspeed <= 0, 4 pitch at +-90 deg.
+    One parallel pass (the Python front calls it before every batch evaluation).
+    """
+    n = X.shape[0]
+    codes = np.zeros(n, dtype=np.int8)
+    for i in prange(n):
+        c = 0
+        for j in range(X.shape[1]):
+            if not math.isfinite(X[i, j]):
+                c = 1
+        if c == 0:
+            for j in range(U.shape[1]):
+                if not math.isfinite(U[i, j]):
+                    c = 2
+        if c == 0 and X[i, 0] <= 0.0:
+            c = 3
+        if c == 0 and abs(math.cos(X[i, 4])) < 1e-9:
+            c = 4
+        codes[i] = c
+    for i in range(n):
+        if codes[i] != 0:
+            return int(codes[i]), i
+    return 0, -1
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, parallel=True)

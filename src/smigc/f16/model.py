@@ -13,6 +13,14 @@ CONTROL_NAMES = ("throttle", "elevator", "aileron", "rudder")
 CONTROL_UNITS = ("-", "deg", "deg", "deg")
 
 
+_INPUT_ERRORS = {
+    1: "x contains NaN or inf",
+    2: "u contains NaN or inf",
+    3: "x: airspeed VT (entry 0) must be > 0 ft/s",
+    4: "x: pitch angle theta (entry 4) at +-90 deg, where the Euler kinematics are singular",
+}
+
+
 def _as_batch(value, width: int, name: str) -> tuple[np.ndarray, bool]:
     try:
         arr = np.asarray(value, dtype=np.float64)
@@ -69,16 +77,12 @@ def stevens_lewis_xdot(x, u, *, xcg: float = 0.35, tables: str = "textbook") -> 
         raise ValueError(f"x is a single state but u has {U.shape[0]} rows")
     elif U.shape[0] != X.shape[0]:
         raise ValueError(f"x has {X.shape[0]} rows but u has {U.shape[0]}")
-    if not np.isfinite(X).all():
-        raise ValueError("x contains NaN or inf")
-    if not np.isfinite(U).all():
-        raise ValueError("u contains NaN or inf")
-    if (X[:, 0] <= 0.0).any():
-        raise ValueError("x: airspeed VT (entry 0) must be > 0 ft/s")
-    if (np.abs(np.cos(X[:, 4])) < 1e-9).any():
-        raise ValueError("x: pitch angle theta (entry 4) at +-90 deg, where the Euler kinematics are singular")
     X = np.ascontiguousarray(X)
     U = np.ascontiguousarray(U)
+    code, row = kernels.check_inputs(X, U)
+    if code:
+        where = "" if single_x else f" (row {row})"
+        raise ValueError(_INPUT_ERRORS[code] + where)
     out = np.empty_like(X)
     if X.shape[0] == 1:
         kernels.xdot(X[0], U[0], xcg, T, out[0])
