@@ -49,10 +49,14 @@ def figure_trajectory(runs):
             label="target",
             color="tab:red",
         )
-        ax.scatter([res["east_m"][0]], [res["north_m"][0]], [res["altitude_m"][0]], color="tab:blue", s=15)
-        ax.scatter(
-            [res["target_east_m"][0]], [res["target_north_m"][0]], [res["target_altitude_m"][0]], color="tab:red", s=15
-        )
+        if len(res.time_s):
+            ax.scatter([res["east_m"][0]], [res["north_m"][0]], [res["altitude_m"][0]], color="tab:blue", s=15)
+            ax.scatter(
+                [res["target_east_m"][0]], [res["target_north_m"][0]], [res["target_altitude_m"][0]], color="tab:red",
+                s=15,
+            )
+        else:
+            ax.text2D(0.05, 0.5, f"no valid step: {res.message}", transform=ax.transAxes, fontsize="small")
         ax.set_xlabel("east [m]")
         ax.set_ylabel("north [m]")
         ax.set_zlabel("altitude [m]")
@@ -139,7 +143,7 @@ def write_figures(runs, out_dir: str | Path, dpi: int = 110) -> list[Path]:
     """Save Figures 2-5 for ``runs`` (list of ``(label, Result)``) as PNG; returns the paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    runs = [(label, res) for label, res in runs if res.channels and len(res.time_s) > 0]
+    runs = [(label, res) for label, res in runs if res.channels]
     if not runs:
         return []
     paths = []
