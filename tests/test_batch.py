@@ -200,11 +200,6 @@ def test_untrimmable_member_is_not_flown_with_a_reason(batched, singles):
     assert set(METRIC_NAMES) <= set(frame.columns)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BatchResult.member(i) of a NOT_FLOWN engagement raises 'ValueError: -2 is not a valid Status' "
-    "(batch.py, member: Status(int(self.status[i]))) instead of giving the reason",
-)
 def test_member_of_unflown_engagement_reports_its_reason(batched):
     try:
         batched.member(UNTRIMMABLE)

@@ -60,7 +60,11 @@ def test_tuning_parameters_and_name(law_case):
     assert law.name == name
     # the defaults are the paper's (the preset writes pi/3 to 8 digits)
     preset = dataclasses.asdict(load_scenario("paper").controller_params(kind))
-    assert preset == pytest.approx(dataclasses.asdict(law), rel=1e-7)
+    default = dataclasses.asdict(law)
+    assert preset.keys() == default.keys()
+    for key, value in default.items():
+        flat = np.atleast_1d(np.asarray(value, dtype=float))
+        assert np.atleast_1d(np.asarray(preset[key], dtype=float)) == pytest.approx(flat, rel=1e-7), key
     assert type(load_scenario("paper").controller_params(kind)) is type(law)
 
 

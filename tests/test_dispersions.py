@@ -6,7 +6,6 @@ independent reference model in ``reference_f16.py``, never taken from ``smigc``.
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
@@ -348,8 +347,15 @@ def _random_state(rng):
 
 
 @pytest.mark.parametrize(
-    "scales", [(1.0, 1.0, 1.0, 1.0), (1.1, 1.0, 1.0, 1.0), (1.0, 0.8, 1.0, 1.0), (1.0, 1.0, 1.3, 1.0),
-               (1.0, 1.0, 1.0, 0.7), (0.95, 1.15, 1.08, 1.2)]
+    "scales",
+    [
+        (1.0, 1.0, 1.0, 1.0),
+        (1.1, 1.0, 1.0, 1.0),
+        (1.0, 0.8, 1.0, 1.0),
+        (1.0, 1.0, 1.3, 1.0),
+        (1.0, 1.0, 1.0, 0.7),
+        (0.95, 1.15, 1.08, 1.2),
+    ],
 )
 def test_perturbed_plant_matches_independently_scaled_reference(ref, scales):
     T = packed_tables("textbook")
@@ -414,7 +420,9 @@ def test_mass_scale_divides_the_specific_forces_and_inertia_scale_the_moment_ter
             np.testing.assert_allclose(forces[s], f1 / s, rtol=1e-9, atol=1e-9 * np.abs(f1).max())
         # pqr-dot = inertial coupling (independent of the scale) + moment terms / scale
         c = ref.tables("textbook").c
-        coupling = np.array([(c[1] * p + c[0] * r) * q, c[4] * p * r + c[5] * (r * r - p * p), (c[7] * p - c[1] * r) * q])
+        coupling = np.array(
+            [(c[1] * p + c[0] * r) * q, c[4] * p * r + c[5] * (r * r - p * p), (c[7] * p - c[1] * r) * q]
+        )
         moment1 = pqr[1.0] - coupling
         for s in (2.0, 0.8):
             np.testing.assert_allclose(pqr[s] - coupling, moment1 / s, rtol=1e-8, atol=1e-10 * np.abs(moment1).max())
@@ -426,17 +434,34 @@ def _short(**updates):
 
 def test_model_error_changes_the_plant_not_the_controller():
     nominal = smigc.simulate(_short())
-    for field, value in (("model.aero_scale", 1.2), ("model.control_scale", 0.7), ("model.mass_scale", 1.15),
-                         ("model.inertia_scale", 1.3)):
+    for field, value in (
+        ("model.aero_scale", 1.2),
+        ("model.control_scale", 0.7),
+        ("model.mass_scale", 1.15),
+        ("model.inertia_scale", 1.3),
+    ):
         perturbed = smigc.simulate(_short(**{field: value}))
         # at step 0 the controller sees the same (true) state and assumes the nominal model
-        for ch in ("elevator_cmd_deg", "aileron_cmd_deg", "rudder_cmd_deg", "throttle", "sigma1", "sigma2",
-                   "sigma3", "alpha_deg", "speed_mps", "los_error_deg"):
+        for ch in (
+            "elevator_cmd_deg",
+            "aileron_cmd_deg",
+            "rudder_cmd_deg",
+            "throttle",
+            "sigma1",
+            "sigma2",
+            "sigma3",
+            "alpha_deg",
+            "speed_mps",
+            "los_error_deg",
+        ):
             assert perturbed.channels[ch][0] == nominal.channels[ch][0], (field, ch)
         # ... but the aircraft responds differently
         k = 50
-        moved = [ch for ch in ("alpha_deg", "q_dps", "p_dps", "speed_mps", "beta_deg")
-                 if perturbed.channels[ch][k] != nominal.channels[ch][k]]
+        moved = [
+            ch
+            for ch in ("alpha_deg", "q_dps", "p_dps", "speed_mps", "beta_deg")
+            if perturbed.channels[ch][k] != nominal.channels[ch][k]
+        ]
         assert moved, field
     ppg = smigc.simulate(_short(**{"controller.kind": "ppg-di"}))
     ppg_err = smigc.simulate(_short(**{"controller.kind": "ppg-di", "model.aero_scale": 0.85}))
@@ -445,12 +470,6 @@ def test_model_error_changes_the_plant_not_the_controller():
     assert ppg_err.metrics["peak_alpha_deg"] != ppg.metrics["peak_alpha_deg"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the load factor (channel and peak/min metrics) is computed from the controller's nominal "
-    "model (control/common.py engagement_context I_LOAD with MASS_SLUG and nominal aero) also for the "
-    "'truth' context in engine.run_steps, so model.mass_scale/aero_scale do not change it",
-)
 def test_recorded_load_factor_is_the_real_aircrafts():
     nominal = smigc.simulate(_short())
     heavy = smigc.simulate(_short(**{"model.mass_scale": 2.0}))
@@ -461,8 +480,13 @@ def test_recorded_load_factor_is_the_real_aircrafts():
 
 # --- sensor noise ----------------------------------------------------------------------------
 
-NOISY = {"sensors.attitude_deg": 0.3, "sensors.rates_dps": 0.5, "sensors.alpha_beta_deg": 0.2,
-         "sensors.speed_mps": 1.0, "sensors.position_m": 3.0}
+NOISY = {
+    "sensors.attitude_deg": 0.3,
+    "sensors.rates_dps": 0.5,
+    "sensors.alpha_beta_deg": 0.2,
+    "sensors.speed_mps": 1.0,
+    "sensors.position_m": 3.0,
+}
 
 
 def test_sensor_noise_is_reproducible_and_seeded():
@@ -472,8 +496,9 @@ def test_sensor_noise_is_reproducible_and_seeded():
     clean = smigc.simulate(_short())
     for ch in a.channels:
         np.testing.assert_array_equal(a.channels[ch], b.channels[ch], err_msg=ch)
-    assert all((a.metrics[m] == b.metrics[m]) or (math.isnan(a.metrics[m]) and math.isnan(b.metrics[m]))
-               for m in a.metrics)
+    assert all(
+        (a.metrics[m] == b.metrics[m]) or (math.isnan(a.metrics[m]) and math.isnan(b.metrics[m])) for m in a.metrics
+    )
     assert not np.array_equal(a.channels["elevator_cmd_deg"], c.channels["elevator_cmd_deg"])
     # recorded channels are the truth: step 0 state is the same with or without noise ...
     for ch in ("alpha_deg", "speed_mps", "roll_deg", "los_error_deg", "range_m"):
@@ -525,9 +550,7 @@ def test_measure_adds_noise_of_the_given_sigma_to_the_right_channels():
 
 def test_noise_normal_is_standard_normal_and_uncorrelated():
     seeds, steps, channels = 10, 834, 12
-    z = np.array(
-        [[[E.noise_normal(s, k, c) for c in range(channels)] for k in range(steps)] for s in range(seeds)]
-    )
+    z = np.array([[[E.noise_normal(s, k, c) for c in range(channels)] for k in range(steps)] for s in range(seeds)])
     flat = z.ravel()
     n = flat.size
     assert n >= 100_000
@@ -550,12 +573,6 @@ def test_noise_normal_is_standard_normal_and_uncorrelated():
     assert E.noise_normal(3, 17, 5) == E.noise_normal(3, 17, 5)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="engine.noise_normal keys the hash with seed*1000003 + step*64 + channel, which is not "
-    "injective: seed s+1 at step k, channel c draws exactly what seed s draws at step k+15625, "
-    "channel c+3 (shifted copies of the same stream for neighbouring seeds)",
-)
 def test_noise_streams_of_neighbouring_seeds_do_not_repeat():
     # a 20 s engagement at a 1 ms step needs 20,000 steps
     values = {}
@@ -567,11 +584,6 @@ def test_noise_streams_of_neighbouring_seeds_do_not_repeat():
                 values[v] = (seed, k, c)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sensors.seed accepts values up to 2**63 but sim.pack keeps seed % 2**52 (P_NOISE_SEED is a "
-    "float64), so seeds that differ by 2**52 fly identical noise",
-)
 def test_distinct_accepted_seeds_give_distinct_noise():
     big = 7 + 2**52
     try:

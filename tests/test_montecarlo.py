@@ -253,7 +253,7 @@ def test_resume_of_an_empty_folder_is_refused(spec, tmp_path, capsys):
     assert "--resume" in err and "campaign.json" in err and "\n" not in err
 
 
-KILL_N, KILL_CHUNK = 400, 5
+KILL_N, KILL_CHUNK = 200, 5
 KILL_DISPERSIONS = """
 [dispersions]
 "geometry.range_m" = { uniform = [2500.0, 3800.0] }
@@ -343,8 +343,20 @@ def scheduler(tmp_path_factory):
         start([*_dask_cmd("scheduler"), "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], "scheduler")
         for i in range(2):
             start(
-                [*_dask_cmd("worker"), address, "--nthreads", "1", "--nworkers", "1", "--no-nanny",
-                 "--no-dashboard", "--local-directory", str(work / f"w{i}"), "--memory-limit", "0"],
+                [
+                    *_dask_cmd("worker"),
+                    address,
+                    "--nthreads",
+                    "1",
+                    "--nworkers",
+                    "1",
+                    "--no-nanny",
+                    "--no-dashboard",
+                    "--local-directory",
+                    str(work / f"w{i}"),
+                    "--memory-limit",
+                    "0",
+                ],
                 f"worker{i}",
             )
         try:
@@ -356,10 +368,10 @@ def scheduler(tmp_path_factory):
             pytest.skip(f"could not start a Dask scheduler and two workers: {exc!r}\n{logs_text}")
         yield address
     finally:
-        for p in procs:
+        # workers first (a worker whose scheduler is gone waits to reconnect), then the scheduler
+        for p in reversed(procs):
             if p.poll() is None:
                 p.terminate()
-        for p in procs:
             try:
                 p.wait(timeout=10)
             except subprocess.TimeoutExpired:

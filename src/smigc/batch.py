@@ -49,7 +49,12 @@ class BatchResult:
         return len(self.status)
 
     def member(self, i: int, scenario: Scenario | None = None) -> Result:
-        """Engagement ``i`` as a :class:`~smigc.result.Result`."""
+        """Engagement ``i`` as a :class:`~smigc.result.Result`.
+
+        Raises ``ValueError`` with the reason when the engagement was not flown.
+        """
+        if i in self.errors:
+            raise ValueError(f"engagement {i} was not flown: {self.errors[i]}")
         return Result(
             status=Status(int(self.status[i])),
             message=self.messages[i],

@@ -67,6 +67,8 @@ def parse_dispersions(table: dict, *, source: str = "dispersions") -> tuple[Disp
         where = f"{source}: dispersions.{path}"
         if path == "name" or not _field_exists(path):
             raise ValueError(f"{where}: unknown parameter (not a field of the scenario)")
+        if path == "controller.kind":
+            raise ValueError(f"{where}: the law is not dispersed; use --controller or --compare")
         if not isinstance(spec, dict) or len(spec) != 1:
             raise ValueError(f"{where}: give exactly one distribution, e.g. {{ uniform = [low, high] }}")
         ((kind, args),) = spec.items()

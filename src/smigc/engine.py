@@ -373,7 +373,7 @@ def _splitmix64(z):
 @njit(cache=_CACHE)
 def noise_normal(seed, step, channel):
     """Standard normal draw that depends only on (seed, step, channel): Box-Muller on a hash."""
-    key = _splitmix64(np.uint64(seed) * np.uint64(1000003) + np.uint64(step) * np.uint64(64) + np.uint64(channel))
+    key = _splitmix64(_splitmix64(np.uint64(seed)) + np.uint64(step) * np.uint64(64) + np.uint64(channel))
     a = _splitmix64(key)
     b = _splitmix64(a)
     u1 = ((a >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740993.0)
@@ -409,6 +409,28 @@ def measure(S, P, k, out):
     for i in range(12):
         if sig[i] > 0.0:
             out[i] += sig[i] * noise_normal(seed, k, i)
+
+
+@njit(cache=_CACHE)
+def _true_load_factor(S, throttle, P, T, xd):
+    """Load factor (g) of the aircraft actually flown, when it differs from the model."""
+    qbar, _, thrust, cx, _, cz = kernels.xdot_perturbed(
+        S[:13],
+        throttle,
+        S[S_SURF],
+        S[S_SURF + 1],
+        S[S_SURF + 2],
+        P[P_XCG],
+        T,
+        xd,
+        P[P_AERO_SCALE],
+        P[P_CONTROL_SCALE],
+        P[P_MASS_SCALE],
+        P[P_INERTIA_SCALE],
+    )
+    sa, ca = math.sin(S[1]), math.cos(S[1])
+    lift = qbar * kernels.S_FT2 * (-cz * ca + cx * sa)
+    return (lift + thrust * sa) / (kernels.MASS_SLUG * P[P_MASS_SCALE] * kernels.G_FTPS2)
 
 
 @njit(cache=_CACHE, inline="always")
@@ -462,6 +484,10 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
         and P[P_INERTIA_SCALE] == 1.0
     )
     no_reuse = np.empty(0)
+    perturbed = not (
+        P[P_AERO_SCALE] == 1.0 and P[P_CONTROL_SCALE] == 1.0 and P[P_MASS_SCALE] == 1.0 and P[P_INERTIA_SCALE] == 1.0
+    )
+    xd_plant = np.empty(13)
     x_meas = np.empty(13)
     xd_truth = np.empty(13)
     truth = np.empty(cc.CTX_SIZE)
@@ -504,6 +530,8 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
                 ctx[:] = truth
                 Bf[:, :] = Bf_truth
                 xd[:] = xd_truth
+            if perturbed:
+                truth[cc.I_LOAD] = _true_load_factor(S, C[C_THROTTLE], P, T, xd_plant)
             if _closest_approach(S, xd_truth, P, dt) < P[P_COLLISION]:
                 status = STATUS_COLLISION
         if status == STATUS_RUNNING:

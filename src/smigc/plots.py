@@ -52,7 +52,10 @@ def figure_trajectory(runs):
         if len(res.time_s):
             ax.scatter([res["east_m"][0]], [res["north_m"][0]], [res["altitude_m"][0]], color="tab:blue", s=15)
             ax.scatter(
-                [res["target_east_m"][0]], [res["target_north_m"][0]], [res["target_altitude_m"][0]], color="tab:red",
+                [res["target_east_m"][0]],
+                [res["target_north_m"][0]],
+                [res["target_altitude_m"][0]],
+                color="tab:red",
                 s=15,
             )
         else:

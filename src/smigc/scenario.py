@@ -127,7 +127,8 @@ NonNegative = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 class SensorConfig(_Strict):
     """1-sigma white noise on the chaser states the controller sees (seeded, reproducible)."""
 
-    seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    seed: Annotated[int, Field(ge=0, lt=2**52)] = 0
+    """Below 2**52 so that it travels exactly in the engine's float64 parameter vector."""
     speed_mps: NonNegative = 0.0
     alpha_beta_deg: NonNegative = 0.0
     attitude_deg: NonNegative = 0.0
