@@ -86,6 +86,15 @@ def _progress() -> bool:
     return sys.stderr.isatty()
 
 
+def _note_first_compile() -> None:
+    """Say so when the engine's compiled code is not cached yet (the first run takes a minute)."""
+    import smigc.engine
+
+    cache = Path(smigc.engine.__file__).parent / "__pycache__"
+    if not any(cache.glob("engine.run_batch-*.nbi")):
+        print("smigc: compiling the simulation kernels (first run only, about a minute)...", file=sys.stderr)
+
+
 def _cmd_run(args) -> int:
     from smigc.scenario import load_scenario
     from smigc.sim import simulate
@@ -93,6 +102,7 @@ def _cmd_run(args) -> int:
     scenario = load_scenario(args.scenario)
     if args.controller:
         scenario = scenario.with_controller(args.controller)
+    _note_first_compile()
     result = simulate(scenario, progress=_progress())
     out = Path(args.out) if args.out else _default_out(scenario, scenario.controller.kind)
     _write_run(result, out)
@@ -142,6 +152,7 @@ def _cmd_compare(args) -> int:
 
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else _default_out(scenario, "compare")
+    _note_first_compile()
     results = []
     for kind in ("ppg-di", "smigc"):
         result = simulate(scenario.with_controller(kind), progress=_progress())
@@ -180,6 +191,7 @@ def _cmd_montecarlo(args) -> int:
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
     if not dispersions:
         print("smigc: warning: no [dispersions] table: every engagement is the same scenario", file=sys.stderr)
+    _note_first_compile()
     try:
         summary = mc.execute(
             campaign, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=_progress()
