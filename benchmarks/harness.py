@@ -95,7 +95,8 @@ class Row:
 
     ``value`` is the headline figure (the best of the repeats for a timing); ``median`` the
     median of the repeats when it is a timing. ``target`` is an upper bound (``value <=
-    target`` passes) when given. ``ratio`` is a dimensionless figure measured in this same
+    target`` passes) when given, ``target_min`` a lower bound (``value >= target_min``, for
+    throughputs and speed-ups). ``ratio`` is a dimensionless figure measured in this same
     run, described by ``ratio_desc`` (for example ``"numpy / numba batch"``).
     """
 
@@ -110,12 +111,18 @@ class Row:
     ratio_desc: str = ""
     note: str = ""
     extra: dict = field(default_factory=dict)
+    target_min: float | None = None
 
     @property
     def passed(self) -> bool | None:
-        if self.target is None:
+        if self.target is None and self.target_min is None:
             return None
-        return self.value <= self.target
+        ok = True
+        if self.target is not None:
+            ok = ok and self.value <= self.target
+        if self.target_min is not None:
+            ok = ok and self.value >= self.target_min
+        return bool(ok)
 
     def to_dict(self) -> dict:
         d = asdict(self)

@@ -29,7 +29,17 @@ from harness import SECTIONS, Context, Row  # noqa: E402
 
 # Source files whose content hash goes into results.json: the tree is edited concurrently,
 # so this says exactly which version of the model was measured.
-FINGERPRINT_FILES = ("src/smigc/f16/kernels.py", "src/smigc/f16/model.py", "src/smigc/f16/tables.py")
+FINGERPRINT_FILES = (
+    "src/smigc/f16/kernels.py",
+    "src/smigc/f16/model.py",
+    "src/smigc/f16/tables.py",
+    "src/smigc/engine.py",
+    "src/smigc/control/common.py",
+    "src/smigc/control/smigc.py",
+    "src/smigc/sim.py",
+    "src/smigc/batch.py",
+    "src/smigc/montecarlo.py",
+)
 
 
 def load_sections() -> None:
@@ -118,7 +128,9 @@ def markdown_table(rows: list[Row]) -> str:
     lines = [head, sep]
     for r in rows:
         passed = {True: "yes", False: "**NO**", None: ""}[r.passed]
-        target = f"<= {_fmt(r.target)}" if r.target is not None else ""
+        bounds = [f">= {_fmt(r.target_min)}"] if r.target_min is not None else []
+        bounds += [f"<= {_fmt(r.target)}"] if r.target is not None else []
+        target = ", ".join(bounds)
         ratio = f"{_fmt(r.ratio)} ({r.ratio_desc})" if r.ratio is not None else ""
         reps = f" (n={r.repeats})" if r.repeats else ""
         median = _fmt(r.median) + reps if r.median is not None else ""

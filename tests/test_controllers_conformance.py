@@ -154,3 +154,17 @@ def test_recorded_commands_stay_within_surface_limits(law_case):
     for name, lim in (("elevator", 25.0), ("aileron", 21.5), ("rudder", 30.0)):
         assert np.all(np.abs(res[f"{name}_cmd_deg"]) <= lim)
         assert np.all(np.abs(res[f"{name}_deg"]) <= lim)
+
+
+def test_context_trig_entries_match_their_angles(law_case):
+    """The laws read cos/sin of alpha, beta, gamma and mu from the context: they must agree."""
+    *_, obs = law_case
+    for ctx, _ in obs:
+        for angle, cos_i, sin_i in (
+            (cc.I_ALPHA, cc.I_CA, cc.I_SA),
+            (cc.I_BETA, cc.I_CB, cc.I_SB),
+            (cc.I_GAMMA, cc.I_CG, cc.I_SG),
+            (cc.I_MU, cc.I_CMU, cc.I_SMU),
+        ):
+            assert ctx[cos_i] == pytest.approx(math.cos(ctx[angle]), abs=1e-14)
+            assert ctx[sin_i] == pytest.approx(math.sin(ctx[angle]), abs=1e-14)

@@ -120,6 +120,10 @@ def test_braking_profile_and_speed_inversion(base_ctx, rk, gamma_deg, alpha_deg,
         ctx[cc.I_GAMMA] = math.radians(gamma_deg)
         ctx[cc.I_ALPHA] = math.radians(alpha_deg)
         ctx[cc.I_BETA] = math.radians(beta_deg)
+        # the context carries the cosines and sines of these angles too (the laws reuse them)
+        ctx[cc.I_SG], ctx[cc.I_CG] = math.sin(ctx[cc.I_GAMMA]), math.cos(ctx[cc.I_GAMMA])
+        ctx[cc.I_SA], ctx[cc.I_CA] = math.sin(ctx[cc.I_ALPHA]), math.cos(ctx[cc.I_ALPHA])
+        ctx[cc.I_SB], ctx[cc.I_CB] = math.sin(ctx[cc.I_BETA]), math.cos(ctx[cc.I_BETA])
         ctx[cc.I_DRAG] = 2500.0
         idle, _, mx = levels(ctx[cc.I_ALT], ctx[cc.I_MACH])
         ca_cb = math.cos(ctx[cc.I_ALPHA]) * math.cos(ctx[cc.I_BETA])

@@ -434,19 +434,18 @@ def _true_load_factor(S, throttle, P, T, xd):
 
 
 @njit(cache=_CACHE, inline="always")
-def _closest_approach(S, xd, P, dt):
+def _closest_approach(S, xd, ctx, dt):
     """Smallest chaser-target distance (ft) over the coming step, both flying straight.
 
     Sampling the range only at the steps would miss a fly-through: head-on, the two
-    close by several metres per step.
+    close by several metres per step. ``ctx`` holds the target's velocity.
     """
     rn = S[S_TGT] - S[9]
     re = S[S_TGT + 1] - S[10]
     rh = S[S_TGT + 2] - S[11]
-    vh = P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA])
-    vn = vh * math.cos(S[S_TGT + 3]) - xd[9]
-    ve = vh * math.sin(S[S_TGT + 3]) - xd[10]
-    vu = P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA]) - xd[11]
+    vn = ctx[cc.I_TVN] - xd[9]
+    ve = ctx[cc.I_TVE] - xd[10]
+    vu = -ctx[cc.I_TVD] - xd[11]
     vv = vn * vn + ve * ve + vu * vu
     tau = 0.0
     if vv > 0.0:
@@ -532,7 +531,7 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
                 xd[:] = xd_truth
             if perturbed:
                 truth[cc.I_LOAD] = _true_load_factor(S, C[C_THROTTLE], P, T, xd_plant)
-            if _closest_approach(S, xd_truth, P, dt) < P[P_COLLISION]:
+            if _closest_approach(S, xd_truth, truth, dt) < P[P_COLLISION]:
                 status = STATUS_COLLISION
         if status == STATUS_RUNNING:
             if int(P[P_CONTROLLER]) == CONTROLLER_SMIGC:

@@ -15,6 +15,23 @@ _CACHE = True
 
 @njit(cache=_CACHE, inline="always")
 def wind_axis_angles(x, xd):
+    """See :func:`wind_axis_angles_trig`; this evaluates the attitude sines and cosines itself."""
+    return wind_axis_angles_trig(
+        x,
+        xd,
+        math.cos(x[1]),
+        math.sin(x[1]),
+        math.cos(x[2]),
+        math.sin(x[2]),
+        math.cos(x[3]),
+        math.sin(x[3]),
+        math.cos(x[4]),
+        math.sin(x[4]),
+    )
+
+
+@njit(cache=_CACHE, inline="always")
+def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     """Flight-path angle, heading, wind bank and their rates from a state and its derivative.
 
     Parameters
@@ -29,11 +46,9 @@ def wind_axis_angles(x, xd):
         (gamma, lam, mu, gamma_dot, lam_dot_cos_gamma, mu_dot), rad and rad/s, then
         (cos gamma, sin gamma, cos lam, sin lam, cos mu, sin mu) so that callers need
         not evaluate them again.
+    ca, sa, cb, sb, cf, sf, ct, st
+        Cosines and sines of alpha, beta, phi and theta (the model has them already).
     """
-    alpha = x[1]
-    beta = x[2]
-    phi = x[3]
-    theta = x[4]
     p = x[6]
     q = x[7]
     r = x[8]
@@ -53,10 +68,6 @@ def wind_axis_angles(x, xd):
         cl = 1.0
         sl = 0.0
 
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    cb, sb = math.cos(beta), math.sin(beta)
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
     # mu needs only the third column of C_bn (body from NED), which psi does not enter;
     # C_wb rows: [ca*cb, sb, sa*cb], [-ca*sb, cb, -sa*sb], [-sa, 0, ca].
     b13 = -st

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from smigc.f16 import kernels
-from smigc.frames import to_velocity_axes, wind_axis_angles
+from smigc.frames import to_velocity_axes, wind_axis_angles_trig
 
 (
     I_V,
@@ -59,8 +59,15 @@ from smigc.frames import to_velocity_axes, wind_axis_angles
     I_SG,
     I_CMU,
     I_SMU,
-) = range(42)
-CTX_SIZE = 42
+    I_CA,
+    I_SA,
+    I_CB,
+    I_SB,
+    I_TVN,
+    I_TVE,
+    I_TVD,
+) = range(49)
+CTX_SIZE = 49
 
 SINGULAR_TOL = 1e-9
 
@@ -80,12 +87,15 @@ def engagement_context(x, surfaces, throttle, target, target_speed, target_gamma
     xd : (13,) scratch, receives the chaser's state derivative.
     Bf : (3, 3) receives d(p, q, r)-dot / d(aileron, elevator, rudder), rad/s^2 per deg.
     """
-    qbar, mach, thrust, cx, cy, cz = kernels._xdot_impl(x, throttle, surfaces[0], surfaces[1], surfaces[2], xcg, T, xd)
-    gamma, lam, mu, gdot, ldot_cg, mudot, cg, sg, cl, sl, cm, sm = wind_axis_angles(x, xd)
+    qbar, mach, thrust, cx, cy, cz, ca, sa, cb, sb, cf, sf, ct, st = kernels.xdot_with_trig(
+        x, throttle, surfaces[0], surfaces[1], surfaces[2], xcg, T, xd, 1.0, 1.0, 1.0, 1.0
+    )
+    gamma, lam, mu, gdot, ldot_cg, mudot, cg, sg, cl, sl, cm, sm = wind_axis_angles_trig(
+        x, xd, ca, sa, cb, sb, cf, sf, ct, st
+    )
     vt = x[0]
     alpha = x[1]
     beta = x[2]
-    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
     qs = qbar * kernels.S_FT2
     cxw = cx * ca + cz * sa
     lift = qs * (-cz * ca + cx * sa)
@@ -122,6 +132,10 @@ def engagement_context(x, surfaces, throttle, target, target_speed, target_gamma
     ctx[I_SG] = sg
     ctx[I_CMU] = cm
     ctx[I_SMU] = sm
+    ctx[I_CA] = ca
+    ctx[I_SA] = sa
+    ctx[I_CB] = cb
+    ctx[I_SB] = sb
 
     dn = target[0] - x[9]
     de = target[1] - x[10]
@@ -133,6 +147,9 @@ def engagement_context(x, surfaces, throttle, target, target_speed, target_gamma
     vte = target_speed * ctg * math.sin(target[3])
     vtd = -target_speed * math.sin(target_gamma)
     vtx, vty, vtz = to_velocity_axes(cg, sg, cl, sl, vtn, vte, vtd)
+    ctx[I_TVN] = vtn
+    ctx[I_TVE] = vte
+    ctx[I_TVD] = vtd
     ctx[I_XR] = xr
     ctx[I_YR] = yr
     ctx[I_ZR] = zr
@@ -149,9 +166,13 @@ def engagement_context(x, surfaces, throttle, target, target_speed, target_gamma
 @njit(cache=_CACHE, inline="always")
 def stability_to_rates(alpha, beta, Bs):
     """B_s of eq. (19): (alpha, beta, mu)-dot = B_s (p, q, r) + d_s."""
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    tb = math.tan(beta)
-    cb = math.cos(beta)
+    stability_to_rates_trig(math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta), Bs)
+
+
+@njit(cache=_CACHE, inline="always")
+def stability_to_rates_trig(ca, sa, cb, sb, Bs):
+    """:func:`stability_to_rates` from the cosines and sines of alpha and beta."""
+    tb = sb / cb
     Bs[0, 0] = -ca * tb
     Bs[0, 1] = 1.0
     Bs[0, 2] = -sa * tb

@@ -20,6 +20,8 @@ from smigc.control.common import (
     I_ALPHA,
     I_BDOT,
     I_BETA,
+    I_CA,
+    I_CB,
     I_CG,
     I_EL,
     I_MU,
@@ -33,12 +35,14 @@ from smigc.control.common import (
     I_RANGE,
     I_RDOT,
     I_RUD,
+    I_SA,
+    I_SB,
     I_THRUST,
     I_V,
     I_YR,
     I_ZR,
     solve3,
-    stability_to_rates,
+    stability_to_rates_trig,
     wrap_angle,
 )
 from smigc.control.output import ControlOutput
@@ -166,7 +170,7 @@ def ppg_di_step(ctx, Bf, nav, ks0, ks1, ks2, kf0, kf1, kf2, alpha_lo, alpha_hi, 
     guide[2] = mu_c
 
     Bs = scratch[1]
-    stability_to_rates(alpha, beta, Bs)
+    stability_to_rates_trig(ctx[I_CA], ctx[I_SA], ctx[I_CB], ctx[I_SB], Bs)
     p, q, r = ctx[I_P], ctx[I_Q], ctx[I_R]
     rhs = scratch[5, 0]
     # d_s = actual (alpha, beta, mu)-dot - B_s omega (eq. 19)

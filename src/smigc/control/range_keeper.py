@@ -13,7 +13,17 @@ from dataclasses import dataclass
 from numba import njit
 
 from smigc import units
-from smigc.control.common import I_ALPHA, I_ALT, I_BETA, I_DRAG, I_GAMMA, I_MACH, I_RANGE, I_V, I_VT_ALONG_LOS
+from smigc.control.common import (
+    I_ALT,
+    I_CA,
+    I_CB,
+    I_DRAG,
+    I_MACH,
+    I_RANGE,
+    I_SG,
+    I_V,
+    I_VT_ALONG_LOS,
+)
 from smigc.f16 import kernels
 
 _CACHE = True
@@ -83,7 +93,5 @@ def range_keeper_throttle(ctx, rd, k_r, k_v, a_d, dv_min, dv_max, T):
     v_cmd = ctx[I_VT_ALONG_LOS] + dv
     vdot_cmd = k_v * (v_cmd - ctx[I_V])
     m = kernels.MASS_SLUG
-    thrust_req = (m * vdot_cmd + ctx[I_DRAG] + m * kernels.G_FTPS2 * math.sin(ctx[I_GAMMA])) / (
-        math.cos(ctx[I_ALPHA]) * math.cos(ctx[I_BETA])
-    )
+    thrust_req = (m * vdot_cmd + ctx[I_DRAG] + m * kernels.G_FTPS2 * ctx[I_SG]) / (ctx[I_CA] * ctx[I_CB])
     return throttle_for_thrust(thrust_req, ctx[I_ALT], ctx[I_MACH], T)

@@ -17,9 +17,10 @@ from numba import njit
 from smigc.control.common import (
     I_ADOT,
     I_AIL,
-    I_ALPHA,
     I_BDOT,
     I_BETA,
+    I_CA,
+    I_CB,
     I_CG,
     I_CLA,
     I_CMU,
@@ -34,6 +35,8 @@ from smigc.control.common import (
     I_RANGE,
     I_RDOT,
     I_RUD,
+    I_SA,
+    I_SB,
     I_SG,
     I_SMU,
     I_THRUST,
@@ -46,7 +49,7 @@ from smigc.control.common import (
     I_ZR,
     matmul3,
     solve3,
-    stability_to_rates,
+    stability_to_rates_trig,
 )
 from smigc.control.output import ControlOutput
 from smigc.f16 import kernels
@@ -134,7 +137,7 @@ def smigc_step(ctx, Bf, omega_n, k, zeta, floor, full_jacobian, sigma_max, initi
     vtx, vty, vtz = ctx[I_VTX], ctx[I_VTY], ctx[I_VTZ]
     sg, cg = ctx[I_SG], ctx[I_CG]
     lam_dot = ctx[I_LDOTCG] / cg
-    alpha, beta = ctx[I_ALPHA], ctx[I_BETA]
+    beta = ctx[I_BETA]
 
     a = -xr / R
     K = xr * (vtx - V) + yr * vty + zr * vtz
@@ -147,8 +150,8 @@ def smigc_step(ctx, Bf, omega_n, k, zeta, floor, full_jacobian, sigma_max, initi
     s2p = a * ctx[I_LDOTCG] + b2  # eq. (8)
 
     mV = kernels.MASS_SLUG * V
-    Fn = ctx[I_LIFT] + ctx[I_THRUST] * math.sin(alpha)
-    Fa = ctx[I_QS] * ctx[I_CLA] + ctx[I_THRUST] * math.cos(alpha)
+    Fn = ctx[I_LIFT] + ctx[I_THRUST] * ctx[I_SA]
+    Fa = ctx[I_QS] * ctx[I_CLA] + ctx[I_THRUST] * ctx[I_CA]
     cm, sm = ctx[I_CMU], ctx[I_SMU]
     Gs = scratch[0]  # eq. (18)
     Gs[:, :] = 0.0
@@ -175,7 +178,7 @@ def smigc_step(ctx, Bf, omega_n, k, zeta, floor, full_jacobian, sigma_max, initi
             sigma_max[i] = max(abs(sigma[i]), floor)
 
     Bs = scratch[1]
-    stability_to_rates(alpha, beta, Bs)
+    stability_to_rates_trig(ctx[I_CA], ctx[I_SA], ctx[I_CB], ctx[I_SB], Bs)
     Bfu = scratch[2]
     if full_jacobian > 0.5:
         Bfu[:, :] = Bf

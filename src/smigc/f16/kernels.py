@@ -278,6 +278,18 @@ def xdot_perturbed(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_sc
     inertias are the model's times ``mass_scale`` and ``inertia_scale``. All four 1.0
     give :func:`xdot_controls`. Returns (qbar, mach, thrust, CX, CY, CZ).
     """
+    r = xdot_with_trig(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale)
+    return r[0], r[1], r[2], r[3], r[4], r[5]
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def xdot_with_trig(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale):
+    """:func:`xdot_perturbed`, also returning the cosines and sines it evaluated.
+
+    Returns (qbar, mach, thrust, CX, CY, CZ, cos alpha, sin alpha, cos beta, sin beta,
+    cos phi, sin phi, cos theta, sin theta), so that the controllers' kernels, which need
+    the same angles, do not evaluate them again.
+    """
     vt = x[0]
     alpha = x[1]
     beta = x[2]
@@ -301,9 +313,12 @@ def xdot_perturbed(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_sc
     ri = 1.0 / inertia_scale
 
     cbta = math.cos(beta)
-    uu = vt * math.cos(alpha) * cbta
-    vv = vt * math.sin(beta)
-    ww = vt * math.sin(alpha) * cbta
+    sbta = math.sin(beta)
+    calp = math.cos(alpha)
+    salp = math.sin(alpha)
+    uu = vt * calp * cbta
+    vv = vt * sbta
+    ww = vt * salp * cbta
     sth = math.sin(theta)
     cth = math.cos(theta)
     sph = math.sin(phi)
@@ -350,7 +365,7 @@ def xdot_perturbed(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_sc
     xd[9] = uu * s1 + vv * s3 + ww * s6
     xd[10] = uu * s2 + vv * s4 + ww * s7
     xd[11] = uu * sth - vv * s5 - ww * s8
-    return qbar, mach, t, cxt, cyt, czt
+    return qbar, mach, t, cxt, cyt, czt, calp, salp, cbta, sbta, cph, sph, cth, sth
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH)

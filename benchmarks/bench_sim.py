@@ -1,0 +1,964 @@
+"""Benchmark sections for the engagement simulator (``smigc.sim``, ``smigc.batch``).
+
+* ``paper_run``: one paper engagement through :func:`smigc.simulate` per law (target
+  <= 25 ms), with and without the history, and the whole ``smigc run paper`` command as a
+  fresh process (target <= 6 s) with a per-phase breakdown.
+* ``batch_throughput``: engagement-seconds per wall second of :func:`smigc.batch.run` on
+  1, 100 and 10,000 dispersed paper-like SMIGC engagements (goal >= 21,700 on 2 cores),
+  and how the wall time splits into the serial Python packing and the compiled run.
+* ``step_cost``: one engine step apportioned with small single-threaded compiled loops:
+  the RK4 step (the physics), the engagement context, the laws, and the rest.
+* ``jsbsim``: JSBSim's bare F-16 for the same 130 s at 100 Hz, simulated seconds per wall
+  second against ours (skipped when the ``jsbsim`` package cannot be imported).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numba
+import numpy as np
+from numba import njit
+
+from harness import Context, Row, best_of_interleaved, register, timing_row
+from smigc import batch as B
+from smigc import engine as E
+from smigc.control import common as cc
+from smigc.control.range_keeper import range_keeper_throttle
+from smigc.control.smigc import smigc_step
+from smigc.dispersions import sample_member
+from smigc.f16 import kernels
+from smigc.f16.tables import packed_tables
+from smigc.f16.trim import trim_level
+from smigc.montecarlo import load_campaign_spec
+from smigc.scenario import Scenario, load_scenario
+from smigc.sim import pack, simulate
+
+PAPER_TARGET_MS = 25.0
+CLI_TARGET_S = 6.0
+BATCH_GOAL = 21_700.0
+"""engagement-s per wall second: 10,000 x 130 s in 60 s."""
+BATCH_GOAL_N = 10_000
+BATCH_GOAL_WALL_S = 60.0
+
+
+class CpuMeter:
+    """Context manager: wall time, this process's CPU time (all threads) and, on Linux, the
+    CPU that the rest of the machine used meanwhile (``others_cores``, from /proc/stat) and
+    hypervisor steal (``steal_cores``): the load a shared machine put on a measurement."""
+
+    def __enter__(self):
+        self._stat0 = _proc_stat()
+        self._cpu0 = time.process_time()
+        self._t0 = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc):
+        self.wall = time.perf_counter() - self._t0
+        self.cpu = time.process_time() - self._cpu0
+        stat1 = _proc_stat()
+        self.others_cores = self.steal_cores = math.nan
+        if self._stat0 is not None and stat1 is not None and self.wall > 0:
+            hz = os.sysconf("SC_CLK_TCK")
+            busy = (stat1[0] - self._stat0[0]) / hz
+            steal = (stat1[1] - self._stat0[1]) / hz
+            self.others_cores = max(0.0, busy - steal - self.cpu) / self.wall
+            self.steal_cores = steal / self.wall
+        return False
+
+    def describe(self, threads: int) -> str:
+        s = f"this process used {self.cpu / (self.wall * threads):.0%} of {threads} cores"
+        if not math.isnan(self.others_cores):
+            s += f", other processes {self.others_cores:.2f} cores, steal {self.steal_cores:.2f}"
+        return s
+
+
+def _proc_stat() -> tuple[int, int] | None:
+    """(busy jiffies incl. steal, steal jiffies) of the whole machine, or None off Linux."""
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+    user, nice, system, idle, iowait, irq, softirq, steal = v
+    return user + nice + system + irq + softirq + steal, steal
+
+
+def _engagement_s(scenario: Scenario) -> float:
+    return scenario.simulation.n_steps * scenario.simulation.step_s
+
+
+# --------------------------------------------------------------------------------------
+# shared inputs
+# --------------------------------------------------------------------------------------
+
+
+def dispersed_members(ctx: Context, n: int) -> list[Scenario]:
+    """The first ``n`` valid members of a paper-dispersed campaign with seed ``ctx.seed``.
+
+    Sampled once per run and extended on demand; the sampling cost is kept in the cache.
+    """
+    st = ctx.shared("dispersed", lambda: {"spec": load_campaign_spec("paper-dispersed"), "scen": [], "next": 0})
+    base, disp = st["spec"]
+    t0 = time.perf_counter()
+    grew = False
+    while len(st["scen"]) < n:
+        _, s = sample_member(base, disp, ctx.seed, st["next"])
+        st["next"] += 1
+        grew = True
+        if isinstance(s, Scenario):
+            st["scen"].append(s)
+    if grew:
+        st["sample_s"] = st.get("sample_s", 0.0) + time.perf_counter() - t0
+        st["sampled"] = st["next"]
+    return st["scen"][:n]
+
+
+def _sample_ms(ctx: Context) -> float:
+    st = ctx.cache["dispersed"]
+    return st["sample_s"] / st["sampled"] * 1e3
+
+
+# --------------------------------------------------------------------------------------
+# paper_run
+# --------------------------------------------------------------------------------------
+
+# Mirrors `smigc run` (cli._cmd_run + _write_run) phase by phase in a fresh process.
+_BREAKDOWN = r"""
+import json, sys, time
+t = [time.perf_counter()]
+import numpy
+t.append(time.perf_counter())
+import numba
+t.append(time.perf_counter())
+import smigc.sim
+t.append(time.perf_counter())
+import smigc.cli
+from smigc.scenario import load_scenario
+scenario = load_scenario("paper")
+t.append(time.perf_counter())
+result = smigc.sim.simulate(scenario)
+t.append(time.perf_counter())
+from pathlib import Path
+out = Path(sys.argv[1])
+out.mkdir(parents=True, exist_ok=True)
+result.write_csv(out / "history.csv")
+result.write_summary(out / "summary.json")
+t.append(time.perf_counter())
+from smigc.plots import write_figures
+t.append(time.perf_counter())
+write_figures([("", result)], out)
+t.append(time.perf_counter())
+names = ["numpy", "numba", "smigc_sim", "cli_scenario", "simulate", "files", "matplotlib", "figures"]
+d = {n: t[i + 1] - t[i] for i, n in enumerate(names)}
+d["compiled_loop"] = result.wall_time_s
+print(json.dumps(d))
+"""
+
+_PHASES = (
+    ("numpy", "import numpy"),
+    ("numba", "import numba (after numpy)"),
+    ("smigc_sim", "import smigc.sim (the rest: scipy, pydantic, smigc)"),
+    ("cli_scenario", "import smigc.cli + load_scenario('paper')"),
+    ("simulate", "first simulate() (loads the cached compiled code, trims, flies)"),
+    ("files", "history.csv + summary.json"),
+    ("matplotlib", "import smigc.plots (matplotlib)"),
+    ("figures", "Figures 2-5 as PNG"),
+)
+
+
+def _cli_command(out: str) -> tuple[list[str], str]:
+    script = Path(sys.executable).with_name("smigc")
+    if script.is_file():
+        return [str(script), "run", "paper", "--out", out], "console script next to the interpreter"
+    return [sys.executable, "-m", "smigc", "run", "paper", "--out", out], "python -m smigc"
+
+
+def _stale_pyc() -> tuple[int, int]:
+    """(modules of smigc without an up-to-date .pyc, modules): those compile at every start."""
+    import importlib.util
+
+    import smigc
+
+    root = Path(smigc.__file__).parent
+    stale = total = 0
+    for src in root.rglob("*.py"):
+        total += 1
+        st = src.stat()
+        try:
+            head = Path(importlib.util.cache_from_source(str(src))).read_bytes()[:16]
+        except OSError:
+            stale += 1
+            continue
+        flags = int.from_bytes(head[4:8], "little")
+        mtime, size = int.from_bytes(head[8:12], "little"), int.from_bytes(head[12:16], "little")
+        if flags != 0 or mtime != int(st.st_mtime) & 0xFFFFFFFF or size != st.st_size & 0xFFFFFFFF:
+            stale += 1
+    return stale, total
+
+
+def _wall(cmd: list[str]) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    return time.perf_counter() - t0
+
+
+@register("paper_run", "simulate(paper) per law (target <= 25 ms); `smigc run paper` end to end (target <= 6 s)")
+def paper_run(ctx: Context) -> list[Row]:
+    sec = "paper_run"
+    sm = load_scenario("paper").with_controller("smigc")
+    pd = sm.with_controller("ppg-di")
+    sim_s = _engagement_s(sm)
+    compiled: dict[str, list[float]] = {}
+
+    def run(scenario, history, key):
+        def fn():
+            r = simulate(scenario, record_history=history)
+            compiled.setdefault(key, []).append(r.wall_time_s)
+
+        return fn
+
+    t = best_of_interleaved(
+        {
+            "smigc": run(sm, True, "smigc"),
+            "ppgdi": run(pd, True, "ppgdi"),
+            "smigc_nh": run(sm, False, "smigc_nh"),
+            "ppgdi_nh": run(pd, False, "ppgdi_nh"),
+            "pack": lambda: pack(sm),
+        },
+        ctx.pick(20, 5),
+        number={"smigc": 1, "ppgdi": 1, "smigc_nh": 1, "ppgdi_nh": 1, "pack": 5},
+        warmup=2,
+    )
+    ms = 1e3
+    ctx.cache["paper_sim_rate"] = sim_s / t["smigc"].best
+    rows = []
+    for key, law in (("smigc", "SMIGC"), ("ppgdi", "PPG/DI")):
+        tt, c = t[key].best, min(compiled[key])
+        rows.append(
+            timing_row(
+                sec,
+                f"simulate(load_scenario('paper')), {law}, with history",
+                t[key],
+                ms,
+                "ms/run",
+                target=PAPER_TARGET_MS,
+                ratio=tt * ms / PAPER_TARGET_MS,
+                ratio_desc="/ target",
+                note=f"compiled loop {c * ms:.1f} ms (best Result.wall_time_s); trim + pack "
+                f"{t['pack'].best * ms:.2f} ms; {sim_s / tt:,.0f} sim-s per wall s",
+            )
+        )
+    for key, law in (("smigc_nh", "SMIGC"), ("ppgdi_nh", "PPG/DI")):
+        full = key.removesuffix("_nh")
+        rows.append(
+            timing_row(
+                sec,
+                f"simulate(paper, record_history=False), {law}",
+                t[key],
+                ms,
+                "ms/run",
+                target=PAPER_TARGET_MS,
+                ratio=t[key].best / t[full].best,
+                ratio_desc="/ with history",
+                note=f"compiled loop {min(compiled[key]) * ms:.1f} ms",
+            )
+        )
+    rows.append(
+        timing_row(
+            sec,
+            "of which sim.pack (trim + pack), SMIGC",
+            t["pack"],
+            ms,
+            "ms/call",
+            ratio=t["pack"].best / t["smigc"].best,
+            ratio_desc="share of SMIGC run",
+        )
+    )
+
+    # The whole command in fresh processes: interleaved with the phase breakdown and a bare
+    # interpreter start, best of the rounds; one untimed warm-up round first.
+    rounds = ctx.pick(3, 1)
+    with tempfile.TemporaryDirectory(prefix="smigc-bench-run-") as tmp:
+        cli, how = _cli_command(str(Path(tmp) / "cli"))
+        bd_cmd = [sys.executable, "-c", _BREAKDOWN, str(Path(tmp) / "bd")]
+        bare = [sys.executable, "-c", "pass"]
+        _wall(cli)
+        cli_t, bare_t, phases = [], [], []
+        for _ in range(rounds):
+            cli_t.append(_wall(cli))
+            bare_t.append(_wall(bare))
+            out = subprocess.run(bd_cmd, check=True, capture_output=True, text=True)
+            phases.append(json.loads(out.stdout.strip().splitlines()[-1]))
+        written = sorted(p.name for p in (Path(tmp) / "cli").iterdir())
+    best_cli = min(cli_t)
+    stale, total = _stale_pyc()
+    pyc = f"{stale} of {total} smigc modules have no up-to-date .pyc (compiled from source at each start)" + (
+        ", PYTHONDONTWRITEBYTECODE is set so they stay so; " if os.environ.get("PYTHONDONTWRITEBYTECODE") else "; "
+    )
+    rows.append(
+        Row(
+            sec,
+            "`smigc run paper --out TMP` as a fresh process",
+            best_cli,
+            "s",
+            median=float(np.median(cli_t)),
+            repeats=rounds,
+            target=CLI_TARGET_S,
+            ratio=best_cli / CLI_TARGET_S,
+            ratio_desc="/ target",
+            note=f"{how}; after 1 warm-up run (cached compile); wrote {len(written)} files: {', '.join(written)}",
+        )
+    )
+    rows.append(
+        Row(
+            sec,
+            "  breakdown: bare interpreter start (python -c pass)",
+            min(bare_t),
+            "s",
+            median=float(np.median(bare_t)),
+            repeats=rounds,
+            ratio=min(bare_t) / best_cli,
+            ratio_desc="share of command",
+        )
+    )
+    for key, label in _PHASES:
+        vals = [p[key] for p in phases]
+        rows.append(
+            Row(
+                sec,
+                f"  breakdown: {label}",
+                min(vals),
+                "s",
+                median=float(np.median(vals)),
+                repeats=rounds,
+                ratio=min(vals) / best_cli,
+                ratio_desc="share of command",
+                note=(pyc if key == "smigc_sim" else "")
+                + (
+                    f"compiled loop alone {min(p['compiled_loop'] for p in phases) * 1e3:.0f} ms"
+                    if key == "simulate"
+                    else ""
+                ),
+            )
+        )
+    return rows
+
+
+# --------------------------------------------------------------------------------------
+# batch_throughput
+# --------------------------------------------------------------------------------------
+
+
+class _Probe:
+    """Time spent in sim.pack and in the compiled run_batch inside smigc.batch.run."""
+
+    def __init__(self):
+        self.pack_s = 0.0
+        self.run_s = 0.0
+        self.flown_s = 0.0
+        self.steps = 0
+        self.engagements = 0
+        self.stopped = 0
+        self.critical_steps = 0
+        self.meter: CpuMeter | None = None
+
+
+@contextmanager
+def _probed(probe: _Probe):
+    """Wrap batch.pack and engine.run_batch (looked up at call time by smigc.batch) with timers."""
+    orig_pack, orig_run = B.pack, E.run_batch
+
+    def timed_pack(*args, **kw):
+        t0 = time.perf_counter()
+        try:
+            return orig_pack(*args, **kw)
+        finally:
+            probe.pack_s += time.perf_counter() - t0
+
+    def timed_run(S, C, P, T, M, k0, k1, hist):
+        t0 = time.perf_counter()
+        orig_run(S, C, P, T, M, k0, k1, hist)
+        probe.run_s += time.perf_counter() - t0
+        done = M[:, E.M_STATUS] == E.STATUS_COMPLETED
+        steps = M[:, E.M_ROWS] - done  # the last row of a completed run only records
+        probe.steps += int(steps.sum())
+        probe.flown_s += float((steps * P[:, E.P_DT]).sum())
+        probe.engagements += len(M)
+        probe.stopped += int((~done).sum())
+        # prange hands each thread one contiguous, equal share of the engagements: the
+        # thread with the most steps bounds the call.
+        parts = np.array_split(steps, min(numba.get_num_threads(), len(steps)))
+        probe.critical_steps += int(max(part.sum() for part in parts))
+
+    B.pack, E.run_batch = timed_pack, timed_run
+    try:
+        yield probe
+    finally:
+        B.pack, E.run_batch = orig_pack, orig_run
+
+
+def _timed_batch(scenarios) -> tuple[float, _Probe]:
+    probe = _Probe()
+    with _probed(probe), CpuMeter() as meter:
+        t0 = time.perf_counter()
+        B.run(scenarios)
+        wall = time.perf_counter() - t0
+    probe.meter = meter
+    return wall, probe
+
+
+@register("batch_throughput", "batch.run engagement-s per wall s at N = 1, 100, 10,000 (goal >= 21,700 on 2 cores)")
+def batch_throughput(ctx: Context) -> list[Row]:
+    sec = "batch_throughput"
+    n_big = ctx.pick(BATCH_GOAL_N, 1_000)
+    scen = dispersed_members(ctx, n_big)
+    eng_s = _engagement_s(scen[0])
+    threads = numba.get_num_threads()
+    B.run(scen[:2])  # loads the cached compiled code
+
+    # N = 1 and N = 100 interleaved, best of the rounds; the big batch once.
+    samples: dict[int, list[tuple[float, _Probe]]] = {1: [], 100: []}
+    for _ in range(ctx.pick(5, 3)):
+        for _ in range(3):
+            samples[1].append(_timed_batch(scen[:1]))
+        samples[100].append(_timed_batch(scen[:100]))
+    samples[n_big] = [_timed_batch(scen)]
+
+    rows = []
+    results = {}
+    for n, runs in samples.items():
+        walls = [w for w, _ in runs]
+        wall, probe = min(runs, key=lambda r: r[0])
+        rate = n * eng_s / wall
+        results[n] = (wall, probe, rate)
+        label = f"N = {n:,}" + (" (--quick: 1,000 instead of 10,000)" if ctx.quick and n == n_big else "")
+        rows.append(
+            Row(
+                sec,
+                f"batch.run, {label} dispersed SMIGC engagements",
+                rate,
+                "eng-s/s",
+                median=n * eng_s / float(np.median(walls)),
+                repeats=len(runs),
+                target_min=BATCH_GOAL if n == n_big else None,
+                ratio=rate / BATCH_GOAL,
+                ratio_desc="/ goal 21,700",
+                note=f"wall {wall:.3g} s for {n:,} x {eng_s:.0f} s; actually flown {probe.flown_s / wall:,.0f} "
+                f"sim-s/s ({probe.stopped} of {n} stopped early); {probe.meter.describe(threads)}",
+            )
+        )
+    wall, probe, rate = results[n_big]
+    goal_wall = BATCH_GOAL_WALL_S * n_big / BATCH_GOAL_N
+    ctx.cache["batch_rate"] = rate
+    ctx.cache["batch_threads"] = threads
+    ctx.cache["batch_ns_per_step_core"] = probe.run_s * threads / probe.steps * 1e9
+    other = wall - probe.pack_s - probe.run_s
+    rows.append(
+        Row(
+            sec,
+            f"wall time of the N = {n_big:,} batch",
+            wall,
+            "s",
+            repeats=1,
+            target=goal_wall,
+            ratio=wall / goal_wall,
+            ratio_desc="/ target",
+            note=f"target {goal_wall:.0f} s = 60 s x N / 10,000"
+            + (" (scaled for --quick)" if ctx.quick else "")
+            + f"; during it {probe.meter.describe(threads)}",
+        )
+    )
+
+    # Trim vs the rest of pack, interleaved on the same 50 scenarios.
+    few = scen[:50]
+    tp = best_of_interleaved(
+        {
+            "pack": lambda: [pack(s) for s in few],
+            "trim": lambda: [
+                trim_level(s.chaser.speed_mps, s.chaser.altitude_m, xcg=s.simulation.xcg, tables=s.simulation.tables)
+                for s in few
+            ],
+        },
+        ctx.pick(5, 3),
+    )
+    rows.append(
+        Row(
+            sec,
+            f"  N = {n_big:,}: Python packing (sim.pack: trim + pack), serial",
+            probe.pack_s / n_big * 1e3,
+            "ms/eng",
+            ratio=probe.pack_s / wall,
+            ratio_desc="share of batch wall",
+            note=f"{probe.pack_s:.2f} s in all; trim_level is {tp['trim'].best / tp['pack'].best:.0%} of pack "
+            f"(best of {tp['pack'].repeats}, 50 members: {tp['pack'].best / 50 * 1e3:.3f} ms/eng)",
+        )
+    )
+    rows.append(
+        Row(
+            sec,
+            f"  N = {n_big:,}: compiled engine.run_batch ({threads} threads)",
+            probe.run_s,
+            "s",
+            ratio=probe.run_s / wall,
+            ratio_desc="share of batch wall",
+            note=f"compiled part alone: {n_big * eng_s / probe.run_s:,.0f} eng-s/s; "
+            f"{ctx.cache['batch_ns_per_step_core']:.0f} ns per RK4 step per thread ({probe.steps:,} steps); "
+            f"static prange split of uneven engagements caps the efficiency at "
+            f"{probe.steps / (threads * probe.critical_steps):.1%}",
+        )
+    )
+    rows.append(
+        Row(
+            sec,
+            f"  N = {n_big:,}: other Python (stacking, metrics, messages)",
+            other,
+            "s",
+            ratio=other / wall,
+            ratio_desc="share of batch wall",
+            note=f"not in batch.run: sampling the members, {_sample_ms(ctx):.3f} ms/eng "
+            f"(= {_sample_ms(ctx) * n_big / 1e3 / wall:.1%} of this wall)",
+        )
+    )
+    w1, p1, _ = results[1]
+    rows.append(
+        Row(
+            sec,
+            "  N = 1: Python share (pack + rest) of the wall",
+            (w1 - p1.run_s) * 1e3,
+            "ms",
+            ratio=(w1 - p1.run_s) / w1,
+            ratio_desc="share of batch wall",
+            note=f"a single engagement uses 1 thread (prange over 1); compiled {p1.run_s * 1e3:.1f} ms",
+        )
+    )
+    return rows
+
+
+# --------------------------------------------------------------------------------------
+# step_cost: where one engine step goes (single-threaded compiled loops)
+# --------------------------------------------------------------------------------------
+
+SNAPSHOT_EVERY = 500
+"""Steps between two snapshots of a flying engagement (the states the loops cycle through)."""
+
+
+def _snapshots(packed, T):
+    """States of real dispersed engagements every SNAPSHOT_EVERY steps while they fly.
+
+    Returns (S, C, P, t) stacked, and the steps each engagement flew in all.
+    """
+    hist0 = np.zeros((0, E.H_SIZE))
+    S_, C_, P_, t_ = [], [], [], []
+    for p in packed:
+        S, C = p.state.copy(), p.controller_state.copy()
+        M = np.zeros(E.M_SIZE)
+        E.init_metrics(M)
+        n = int(p.params[E.P_N_STEPS])
+        dt = p.params[E.P_DT]
+        for k0 in range(0, n, SNAPSHOT_EVERY):
+            if E.run_steps(S, C, p.params, T, M, k0, k0 + SNAPSHOT_EVERY, hist0) != E.STATUS_RUNNING:
+                break
+            S_.append(S.copy())
+            C_.append(C.copy())
+            P_.append(p.params)
+            t_.append((k0 + SNAPSHOT_EVERY) * dt)
+    return np.array(S_), np.array(C_), np.array(P_), np.array(t_)
+
+
+@njit(cache=False)
+def _rk4_cycle(SS, CC, PP, T, TT, m):
+    """``m`` rk4_step calls, each from one snapshot (cycled), surfaces held; no first-stage reuse."""
+    n = SS.shape[0]
+    work = np.empty((5, SS.shape[1]))
+    none = np.empty(0)
+    S = np.empty(SS.shape[1])
+    acc = 0.0
+    for i in range(m):
+        j = i % n
+        S[:] = SS[j]
+        P = PP[j]
+        E.rk4_step(S, SS[j, E.S_SURF : E.S_SURF + 3], CC[j, E.C_THROTTLE], P, T, TT[j], P[E.P_DT], work, none)
+        acc += S[0] + S[1]
+    return acc
+
+
+@njit(cache=False)
+def _xdot_cycle(SS, CC, PP, T, m):
+    """``m`` kernels.xdot_perturbed calls (one RK4 stage's plant) on the snapshots."""
+    n = SS.shape[0]
+    xd = np.empty(13)
+    acc = 0.0
+    for i in range(m):
+        j = i % n
+        S = SS[j]
+        P = PP[j]
+        kernels.xdot_perturbed(
+            S[:13],
+            CC[j, E.C_THROTTLE],
+            S[E.S_SURF],
+            S[E.S_SURF + 1],
+            S[E.S_SURF + 2],
+            P[E.P_XCG],
+            T,
+            xd,
+            P[E.P_AERO_SCALE],
+            P[E.P_CONTROL_SCALE],
+            P[E.P_MASS_SCALE],
+            P[E.P_INERTIA_SCALE],
+        )
+        for k in range(13):
+            acc += xd[k]
+    return acc
+
+
+@njit(cache=False)
+def _context_cycle(SS, CC, PP, T, m, with_laws):
+    """``m`` engagement_context calls on the snapshots; with_laws adds SMIGC + the range keeper."""
+    n = SS.shape[0]
+    xd = np.empty(13)
+    ctx = np.empty(cc.CTX_SIZE)
+    Bf = np.empty((3, 3))
+    cmd = np.empty(3)
+    sigma = np.zeros(3)
+    sigma_max = np.empty(3)
+    scratch = np.empty((6, 3, 3))
+    acc = 0.0
+    for i in range(m):
+        j = i % n
+        S = SS[j]
+        P = PP[j]
+        cc.engagement_context(
+            S[:13],
+            S[E.S_SURF : E.S_SURF + 3],
+            CC[j, E.C_THROTTLE],
+            S[E.S_TGT :],
+            P[E.P_TGT_SPEED],
+            P[E.P_TGT_GAMMA],
+            P[E.P_XCG],
+            T,
+            xd,
+            ctx,
+            Bf,
+        )
+        acc += ctx[cc.I_LOS_ERR] + Bf[1, 1]
+        if with_laws:
+            for k in range(3):
+                sigma_max[k] = CC[j, E.C_SIGMA_MAX + k]
+            smigc_step(
+                ctx,
+                Bf,
+                P[E.P_SM_OMEGA],
+                P[E.P_SM_K],
+                P[E.P_SM_ZETA],
+                P[E.P_SM_FLOOR],
+                P[E.P_SM_FULLJ],
+                sigma_max,
+                True,
+                cmd,
+                sigma,
+                scratch,
+            )
+            th = range_keeper_throttle(ctx, P[E.P_RD], P[E.P_KR], P[E.P_KV], P[E.P_AD], P[E.P_DVMIN], P[E.P_DVMAX], T)
+            acc += cmd[0] + cmd[1] + cmd[2] + th
+    return acc
+
+
+@register("step_cost", "one engine step apportioned: RK4 physics vs context vs laws vs the rest (1 thread)")
+def step_cost(ctx: Context) -> list[Row]:
+    sec = "step_cost"
+    members = dispersed_members(ctx, ctx.pick(16, 8))
+    T = packed_tables()
+    packed = [pack(s) for s in members]
+    SS, CC, PP, TT = _snapshots(packed, T)
+    m = ctx.pick(100_000, 20_000)
+    n_eng = len(packed)
+    hist0 = np.zeros((0, E.H_SIZE))
+    Sb = np.stack([p.state for p in packed])
+    Cb = np.stack([p.controller_state for p in packed])
+    Pb = np.stack([p.params for p in packed])
+    rows_b = int(Pb[:, E.P_N_STEPS].max()) + 1
+    threads = numba.get_num_threads()
+    steps = [0]
+
+    def batch():
+        M = np.zeros((n_eng, E.M_SIZE))
+        for j in range(n_eng):
+            E.init_metrics(M[j])
+        E.run_batch(Sb.copy(), Cb.copy(), Pb, T, M, 0, rows_b, np.zeros((n_eng, 0, E.H_SIZE)))
+        steps[0] = int((M[:, E.M_ROWS] - (M[:, E.M_STATUS] == E.STATUS_COMPLETED)).sum())
+
+    def direct():
+        for p in packed:
+            M = np.zeros(E.M_SIZE)
+            E.init_metrics(M)
+            E.run_steps(p.state.copy(), p.controller_state.copy(), p.params, T, M, 0, rows_b, hist0)
+
+    t = best_of_interleaved(
+        {
+            "batch1": _one_thread(batch),
+            "batch": batch,
+            "direct": direct,
+            "rk4": lambda: _rk4_cycle(SS, CC, PP, T, TT, m),
+            "xdot": lambda: _xdot_cycle(SS, CC, PP, T, m),
+            "context": lambda: _context_cycle(SS, CC, PP, T, m, False),
+            "laws": lambda: _context_cycle(SS, CC, PP, T, m, True),
+        },
+        ctx.pick(5, 3),
+    )
+    ns = 1e9 / m
+    per_step = 1e9 / steps[0]
+    step_ns = t["batch1"].best * per_step
+    batch_ns = t["batch"].best * threads * per_step
+    rk4_ns = t["rk4"].best * ns
+    xdot_ns = t["xdot"].best * ns
+    ctx_ns = t["context"].best * ns
+    laws_ns = (t["laws"].best - t["context"].best) * ns
+    rest_ns = step_ns - rk4_ns - ctx_ns - laws_ns
+    dt = members[0].simulation.step_s
+    rows = [
+        timing_row(
+            sec,
+            f"engine.run_batch, {n_eng} whole dispersed SMIGC engagements, 1 numba thread",
+            t["batch1"],
+            per_step,
+            "ns/step",
+            note=f"{steps[0]:,} steps; = {1e9 / step_ns * dt:,.0f} sim-s/s per core; the loops below cycle "
+            f"through {len(SS)} states of these flights (every {SNAPSHOT_EVERY} steps)",
+        ),
+        timing_row(
+            sec,
+            f"  same batch, {threads} threads, per step per thread",
+            t["batch"],
+            threads * per_step,
+            "ns/step",
+            ratio=step_ns / batch_ns,
+            ratio_desc="parallel efficiency",
+            note="1-thread cost / (wall x threads / steps)"
+            + (
+                f"; the N = 10,000 batch of batch_throughput: {ctx.cache['batch_ns_per_step_core']:.0f} ns "
+                "per step per thread"
+                if "batch_ns_per_step_core" in ctx.cache
+                else ""
+            ),
+        ),
+        timing_row(
+            sec,
+            "  rk4_step (4 x xdot_perturbed + actuators + target)",
+            t["rk4"],
+            ns,
+            "ns/step",
+            ratio=rk4_ns / step_ns,
+            ratio_desc="share of step",
+            note="model error on, so the first stage is evaluated, not reused; incl. a 20-float state copy",
+        ),
+        Row(
+            sec,
+            "    of which outside the plant (actuators, target, RK4 stage sums)",
+            rk4_ns - 4 * xdot_ns,
+            "ns/step",
+            ratio=(rk4_ns - 4 * xdot_ns) / step_ns,
+            ratio_desc="share of step",
+            note="rk4_step - 4 x xdot_perturbed",
+        ),
+        timing_row(
+            sec,
+            "  engagement_context (xdot + wind axes + LOS + Jacobian)",
+            t["context"],
+            ns,
+            "ns/step",
+            ratio=ctx_ns / step_ns,
+            ratio_desc="share of step",
+        ),
+        Row(
+            sec,
+            "  smigc_step + range_keeper_throttle",
+            laws_ns,
+            "ns/step",
+            ratio=laws_ns / step_ns,
+            ratio_desc="share of step",
+            note="(context + laws loop) - context loop",
+        ),
+        Row(
+            sec,
+            "  rest: status checks, metrics, clipping, copies (by difference)",
+            rest_ns,
+            "ns/step",
+            ratio=rest_ns / step_ns,
+            ratio_desc="share of step",
+            note="small or negative: the isolated loops lose the overlap the fused loop gets",
+        ),
+        timing_row(
+            sec,
+            "  one kernels.xdot_perturbed (the physics unit)",
+            t["xdot"],
+            ns,
+            "ns/eval",
+            ratio=5 * xdot_ns / step_ns,
+            ratio_desc="5 evals / step",
+            note="4 in RK4 + 1 in the context: the plant's share of a step",
+        ),
+        timing_row(
+            sec,
+            "engine.run_steps called directly (same engagements, 1 thread)",
+            t["direct"],
+            per_step,
+            "ns/step",
+            ratio=t["direct"].best / t["batch1"].best,
+            ratio_desc="/ inside run_batch",
+            note="same code as its own entry point: compiled differently from the copy inlined in run_batch",
+        ),
+    ]
+    return rows
+
+
+def _one_thread(fn):
+    """``fn`` run with numba limited to one thread."""
+
+    def wrapped():
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            return fn()
+        finally:
+            numba.set_num_threads(threads)
+
+    return wrapped
+
+
+# --------------------------------------------------------------------------------------
+# jsbsim
+# --------------------------------------------------------------------------------------
+
+FT_PER_M = 1.0 / 0.3048
+
+
+def _jsbsim_fdm(jsbsim, dt):
+    """JSBSim's F-16 at the paper chaser's initial condition, engine running, trimmed level."""
+    jsbsim.FGJSBBase().debug_lvl = 0  # no banner / console chatter on stdout
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model("f16")
+    fdm["ic/h-sl-ft"] = 524.0 * FT_PER_M
+    fdm["ic/vt-fps"] = 154.0 * FT_PER_M
+    fdm["ic/psi-true-deg"] = 0.0
+    fdm["propulsion/set-running"] = -1
+    fdm.set_dt(dt)
+    return fdm
+
+
+def _jsbsim_reset(fdm) -> bool:
+    fdm.run_ic()
+    try:
+        fdm["simulation/do_simple_trim"] = 1
+        return True
+    except Exception:  # trim failure: fly from the untrimmed IC
+        return False
+
+
+@register("jsbsim", "JSBSim bare F-16, 130 s at 100 Hz: sim-s per wall s vs the smigc engine")
+def jsbsim_section(ctx: Context) -> list[Row]:
+    sec = "jsbsim"
+    try:
+        import jsbsim
+    except ImportError as exc:
+        return [Row(sec, "skipped: jsbsim cannot be imported", math.nan, "-", note=f"{exc}; `pip install jsbsim`")]
+    duration = 130.0
+    out = {}
+    rounds = ctx.pick(5, 2)
+    cases = {"100": 0.01, "120": 1.0 / 120.0}
+    fdms = {k: _jsbsim_fdm(jsbsim, dt) for k, dt in cases.items()}
+    samples = {k: [] for k in cases}
+    call_s = []
+    trimmed = {}
+    for _ in range(rounds):
+        for k, fdm in fdms.items():
+            trimmed[k] = _jsbsim_reset(fdm)
+            n = round(duration / cases[k])
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fdm.run()
+            samples[k].append(time.perf_counter() - t0)
+            out[k] = (fdm["position/h-sl-ft"] / FT_PER_M, fdm["velocities/vt-fps"] / FT_PER_M, n)
+        fdm = fdms["100"]
+        t0 = time.perf_counter()
+        for _ in range(13_000):
+            fdm.get_sim_time()
+        call_s.append(time.perf_counter() - t0)
+    best = {k: min(v) for k, v in samples.items()}
+    rate = {k: duration / best[k] for k in cases}
+    paper_rate = ctx.cache.get("paper_sim_rate")
+    batch_rate = ctx.cache.get("batch_rate")
+    threads = ctx.cache.get("batch_threads", numba.get_num_threads())
+    if paper_rate is None:  # section run alone: measure a paper run quickly
+        s = load_scenario("paper")
+        tp = best_of_interleaved({"p": lambda: simulate(s, record_history=False)}, 5, warmup=2)["p"]
+        paper_rate = _engagement_s(s) / tp.best
+    if batch_rate is None:  # section run alone: a 100-engagement batch
+        scen = dispersed_members(ctx, 100)
+        B.run(scen[:2])
+        w, _ = _timed_batch(scen)
+        batch_rate = 100 * _engagement_s(scen[0]) / w
+    alt, vt, n100 = out["100"]
+    rows = [
+        Row(
+            sec,
+            f"JSBSim {jsbsim.__version__} f16, {duration:.0f} s at 100 Hz, no controller",
+            rate["100"],
+            "sim-s/s",
+            median=duration / float(np.median(samples["100"])),
+            repeats=rounds,
+            ratio=rate["100"] / paper_rate,
+            ratio_desc="/ one smigc paper run",
+            note=f"{best['100'] / n100 * 1e6:.1f} us/step; {'trimmed' if trimmed['100'] else 'untrimmed'} level at "
+            f"524 m, 154 m/s; after 130 s: {alt:.0f} m, {vt:.0f} m/s; its FCS on, autopilot off",
+        ),
+        Row(
+            sec,
+            "  vs smigc batch per core",
+            rate["100"],
+            "sim-s/s",
+            ratio=rate["100"] / (batch_rate / threads),
+            ratio_desc="JSBSim / (batch / threads)",
+            note=f"smigc batch {batch_rate:,.0f} eng-s/s on {threads} threads = {batch_rate / threads:,.0f} per core",
+        ),
+        Row(
+            sec,
+            f"  vs smigc batch on {threads} cores",
+            rate["100"],
+            "sim-s/s",
+            ratio=rate["100"] / batch_rate,
+            ratio_desc="JSBSim / batch",
+            note="smigc step: RK4 (4 derivatives) + guidance & control + metrics; JSBSim: 1 FCS + FDM pass",
+        ),
+        Row(
+            sec,
+            "JSBSim f16 at its default rate, 120 Hz",
+            rate["120"],
+            "sim-s/s",
+            median=duration / float(np.median(samples["120"])),
+            repeats=rounds,
+            ratio=rate["120"] / rate["100"],
+            ratio_desc="/ 100 Hz",
+            note=f"{best['120'] / out['120'][2] * 1e6:.1f} us/step",
+        ),
+        Row(
+            sec,
+            "  Python call overhead, 13,000 fdm.get_sim_time()",
+            min(call_s) * 1e3,
+            "ms",
+            repeats=rounds,
+            ratio=min(call_s) / best["100"],
+            ratio_desc="/ 100 Hz run",
+            note="the Python loop around fdm.run() is negligible",
+        ),
+    ]
+    return rows
