@@ -201,7 +201,7 @@ def init_metrics(M):
 
 
 @njit(cache=_CACHE, inline="always")
-def derivatives(S, cmd_surf, throttle, P, T, t, active, dS):
+def derivatives(S, cmd_surf, throttle, P, T, t, active, tgt_vh, tgt_vv, dS):
     """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
     kernels.xdot_perturbed(
         S[:13],
@@ -225,8 +225,8 @@ def derivatives(S, cmd_surf, throttle, P, T, t, active, dS):
             dS[S_SURF + i] = 0.0
     target_derivative(
         S[S_TGT:],
-        P[P_TGT_SPEED],
-        P[P_TGT_GAMMA],
+        tgt_vh,
+        tgt_vv,
         int(P[P_TGT_KIND]),
         P[P_TGT_RATE],
         P[P_TGT_START],
@@ -238,7 +238,7 @@ def derivatives(S, cmd_surf, throttle, P, T, t, active, dS):
 
 
 @njit(cache=_CACHE, inline="always")
-def derivatives_reusing(S, cmd_surf, throttle, P, t, active, xd_plant, dS):
+def derivatives_reusing(S, cmd_surf, throttle, P, t, active, tgt_vh, tgt_vv, xd_plant, dS):
     """:func:`derivatives` given the plant's derivative at ``S`` under the previous throttle.
 
     Only the engine's power lag depends on the throttle, so it alone is re-evaluated.
@@ -250,8 +250,8 @@ def derivatives_reusing(S, cmd_surf, throttle, P, t, active, xd_plant, dS):
         dS[S_SURF + i] = actuator_rate(S[S_SURF + i], cmd_surf[i], 20.2, RATE_LIMITS[i], POSITION_LIMITS[i])
     target_derivative(
         S[S_TGT:],
-        P[P_TGT_SPEED],
-        P[P_TGT_GAMMA],
+        tgt_vh,
+        tgt_vv,
         int(P[P_TGT_KIND]),
         P[P_TGT_RATE],
         P[P_TGT_START],
@@ -277,19 +277,21 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0):
     tmp = work[4]
     n = S.shape[0]
     active = t + 0.5 * dt >= P[P_TGT_START]
+    vh = P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA])
+    vv = P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA])
     if xd0.shape[0] == 13:
-        derivatives_reusing(S, cmd_surf, throttle, P, t, active, xd0, k1)
+        derivatives_reusing(S, cmd_surf, throttle, P, t, active, vh, vv, xd0, k1)
     else:
-        derivatives(S, cmd_surf, throttle, P, T, t, active, k1)
+        derivatives(S, cmd_surf, throttle, P, T, t, active, vh, vv, k1)
     for i in range(n):
         tmp[i] = S[i] + 0.5 * dt * k1[i]
-    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, active, k2)
+    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, active, vh, vv, k2)
     for i in range(n):
         tmp[i] = S[i] + 0.5 * dt * k2[i]
-    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, active, k3)
+    derivatives(tmp, cmd_surf, throttle, P, T, t + 0.5 * dt, active, vh, vv, k3)
     for i in range(n):
         tmp[i] = S[i] + dt * k3[i]
-    derivatives(tmp, cmd_surf, throttle, P, T, t + dt, active, k4)
+    derivatives(tmp, cmd_surf, throttle, P, T, t + dt, active, vh, vv, k4)
     for i in range(n):
         S[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     if P[P_ACTUATORS] > 0.5:

@@ -31,13 +31,14 @@ def target_turn_rate(kind, turn_rate, start_s, period_s, t, active):
 
 
 @njit(cache=_CACHE, inline="always")
-def target_derivative(target, speed, gamma, kind, turn_rate, start_s, period_s, t, active, out):
+def target_derivative(target, speed_horizontal, speed_vertical, kind, turn_rate, start_s, period_s, t, active, out):
     """d/dt of the target state (north, east, altitude, heading) into ``out``.
 
-    ``speed`` in the length unit of ``target`` per second, angles in rad.
+    ``speed_horizontal`` = V cos(gamma) and ``speed_vertical`` = V sin(gamma) in the length
+    unit of ``target`` per second (the flight-path angle is constant, so the integrator
+    evaluates them once per step); angles in rad.
     """
-    cg = math.cos(gamma)
-    out[0] = speed * cg * math.cos(target[3])
-    out[1] = speed * cg * math.sin(target[3])
-    out[2] = speed * math.sin(gamma)
+    out[0] = speed_horizontal * math.cos(target[3])
+    out[1] = speed_horizontal * math.sin(target[3])
+    out[2] = speed_vertical
     out[3] = target_turn_rate(kind, turn_rate, start_s, period_s, t, active)
