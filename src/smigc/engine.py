@@ -201,27 +201,12 @@ def init_metrics(M):
 
 
 @njit(cache=_CACHE, inline="always")
-def derivatives(S, cmd_surf, throttle, P, T, t, active, tgt_vh, tgt_vv, dS):
-    """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
-    kernels.xdot_perturbed(
-        S[:13],
-        throttle,
-        S[S_SURF],
-        S[S_SURF + 1],
-        S[S_SURF + 2],
-        P[P_XCG],
-        T,
-        dS[:13],
-        P[P_AERO_SCALE],
-        P[P_CONTROL_SCALE],
-        P[P_MASS_SCALE],
-        P[P_INERTIA_SCALE],
-    )
-    if P[P_ACTUATORS] > 0.5:
-        for i in range(3):
+def _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, actuators, dS):
+    """The actuator lags (zero when the surfaces follow their commands) and the target's rates."""
+    for i in range(3):
+        if actuators:
             dS[S_SURF + i] = actuator_rate(S[S_SURF + i], cmd_surf[i], 20.2, RATE_LIMITS[i], POSITION_LIMITS[i])
-    else:
-        for i in range(3):
+        else:
             dS[S_SURF + i] = 0.0
     target_derivative(
         S[S_TGT:],
@@ -238,6 +223,26 @@ def derivatives(S, cmd_surf, throttle, P, T, t, active, tgt_vh, tgt_vv, dS):
 
 
 @njit(cache=_CACHE, inline="always")
+def derivatives(S, cmd_surf, throttle, P, T, t, active, tgt_vh, tgt_vv, dS):
+    """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
+    kernels.xdot_perturbed(
+        S[:13],
+        throttle,
+        S[S_SURF],
+        S[S_SURF + 1],
+        S[S_SURF + 2],
+        P[P_XCG],
+        T,
+        dS[:13],
+        P[P_AERO_SCALE],
+        P[P_CONTROL_SCALE],
+        P[P_MASS_SCALE],
+        P[P_INERTIA_SCALE],
+    )
+    _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, P[P_ACTUATORS] > 0.5, dS)
+
+
+@njit(cache=_CACHE, inline="always")
 def derivatives_reusing(S, cmd_surf, throttle, P, t, active, tgt_vh, tgt_vv, xd_plant, dS):
     """:func:`derivatives` given the plant's derivative at ``S`` under the previous throttle.
 
@@ -246,20 +251,7 @@ def derivatives_reusing(S, cmd_surf, throttle, P, t, active, tgt_vh, tgt_vv, xd_
     for i in range(12):
         dS[i] = xd_plant[i]
     dS[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
-    for i in range(3):
-        dS[S_SURF + i] = actuator_rate(S[S_SURF + i], cmd_surf[i], 20.2, RATE_LIMITS[i], POSITION_LIMITS[i])
-    target_derivative(
-        S[S_TGT:],
-        tgt_vh,
-        tgt_vv,
-        int(P[P_TGT_KIND]),
-        P[P_TGT_RATE],
-        P[P_TGT_START],
-        P[P_TGT_PERIOD],
-        t,
-        active,
-        dS[S_TGT:],
-    )
+    _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, True, dS)
 
 
 @njit(cache=_CACHE)

@@ -14,7 +14,6 @@ import json
 import math
 import os
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +21,7 @@ import numpy as np
 
 from smigc import __version__
 from smigc.dispersions import Dispersion, check_against, engagement_seed, parse_dispersions, sample_member
-from smigc.scenario import PRESETS, Scenario, scenario_from_dict
+from smigc.scenario import Scenario, read_toml, scenario_from_dict
 
 CAMPAIGN_FILE = "campaign.json"
 RESULTS_FILE = "results.parquet"
@@ -96,21 +95,8 @@ class Campaign:
 
 
 def load_campaign_spec(spec: str | Path) -> tuple[Scenario, tuple[Dispersion, ...]]:
-    """A scenario TOML with an optional ``[dispersions]`` table (or the preset ``paper``)."""
-    from importlib import resources
-
-    if isinstance(spec, str) and spec in PRESETS:
-        text = resources.files("smigc").joinpath(f"scenarios/{spec}.toml").read_text()
-        source, name = f"preset {spec!r}", spec
-    else:
-        path = Path(spec)
-        if not path.is_file():
-            raise ValueError(f"scenario {str(spec)!r}: no such preset or file (presets: {', '.join(PRESETS)})")
-        text, source, name = path.read_text(), str(path), path.stem
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{source}: invalid TOML: {exc}") from None
+    """A scenario TOML with an optional ``[dispersions]`` table, or a preset."""
+    data, source, name = read_toml(spec)
     table = data.pop("dispersions", {})
     base = scenario_from_dict(data, source=source, name=name)
     dispersions = parse_dispersions(table, source=source)

@@ -269,14 +269,8 @@ def scenario_from_dict(data: dict, *, source: str = "scenario", name: str | None
         raise ValueError(_format_validation_error(exc, source)) from None
 
 
-def load_scenario(spec: str | Path = "paper") -> Scenario:
-    """Load a preset (``"paper"``) or a TOML file into a validated :class:`Scenario`.
-
-    Raises
-    ------
-    ValueError
-        With a one-line message naming the file and the field at fault.
-    """
+def read_toml(spec: str | Path) -> tuple[dict, str, str]:
+    """Parse a preset name or a TOML file: (data, source for messages, scenario name)."""
     if isinstance(spec, str) and spec in PRESETS:
         text = resources.files("smigc").joinpath(f"scenarios/{spec}.toml").read_text()
         source, name = f"preset {spec!r}", spec
@@ -287,7 +281,22 @@ def load_scenario(spec: str | Path = "paper") -> Scenario:
         text = path.read_text()
         source, name = str(path), path.stem
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text), source, name
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source}: invalid TOML: {exc}") from None
+
+
+def load_scenario(spec: str | Path = "paper") -> Scenario:
+    """Load a preset (``"paper"``) or a TOML file into a validated :class:`Scenario`.
+
+    A campaign file's ``[dispersions]`` table is left to :mod:`smigc.montecarlo`: this
+    returns its nominal scenario.
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming the file and the field at fault.
+    """
+    data, source, name = read_toml(spec)
+    data.pop("dispersions", None)
     return scenario_from_dict(data, source=source, name=name)
