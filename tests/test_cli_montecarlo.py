@@ -196,10 +196,15 @@ def test_summary_json_matches_the_parquet(campaign, frame, paths):
             hi = min(lo + 1, len(values) - 1)
             want = values[lo] + (pos - lo) * (values[hi] - values[lo])
             assert stats[name][f"p{p}"] == pytest.approx(want, rel=1e-12, abs=1e-12), (name, p)
-    want_departures = frame.loc[~completed, "status"].value_counts().to_dict()
+    not_flown = frame["status"].isin(["invalid_sample", "untrimmable"])
+    want_departures = frame.loc[~completed & ~not_flown, "status"].value_counts().to_dict()
+    want_not_flown = frame.loc[not_flown, "status"].value_counts().to_dict()
     assert stats["departures_by_reason"] == {k: int(v) for k, v in want_departures.items()}
-    assert sum(stats["departures_by_reason"].values()) == N - stats["completed"]
-    assert "untrimmable" in stats["departures_by_reason"]
+    assert stats["not_flown_by_reason"] == {k: int(v) for k, v in want_not_flown.items()}
+    assert sum(stats["departures_by_reason"].values()) + sum(stats["not_flown_by_reason"].values()) == (
+        N - stats["completed"]
+    )
+    assert "untrimmable" in stats["not_flown_by_reason"]
 
 
 def test_figures_and_campaign_file_are_written(campaign):
@@ -231,7 +236,8 @@ def test_invalid_samples_are_recorded_not_fatal(tmp_path):
     assert df.loc[negative, "message"].str.contains("sensors.position_m").all()
     assert (df.loc[~negative, "status"] == "completed").all()
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["by_controller"]["smigc"]["departures_by_reason"] == {"invalid_sample": int(negative.sum())}
+    assert summary["by_controller"]["smigc"]["not_flown_by_reason"] == {"invalid_sample": int(negative.sum())}
+    assert summary["by_controller"]["smigc"]["departures_by_reason"] == {}
     # 2 s is too short to settle the range: no values, so no percentiles (null, not NaN or 0)
     assert df["range_within_10m_after_s"].isna().all()
     assert summary["by_controller"]["smigc"]["range_within_10m_after_s"] == {f"p{p}": None for p in PERCENTILES}
@@ -537,3 +543,10 @@ def test_paper_dispersed_preset(tmp_path):
     df = pd.read_parquet(out / "results.parquet")
     assert len(df) == 3 and set(toml["dispersions"]) <= set(df.columns)
     assert df["geometry.range_m"].between(2500.0, 3800.0).all()
+
+
+def test_negative_seed_exits_2_before_writing(tmp_path, capsys):
+    out = tmp_path / "neg"
+    assert cli.main(["montecarlo", "paper", "--n", "2", "--seed", "-1", "--workers", "0", "--out", str(out)]) == 2
+    assert "--seed" in capsys.readouterr().err
+    assert not out.exists()

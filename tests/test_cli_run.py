@@ -242,5 +242,26 @@ def test_run_that_stops_at_the_first_step(tmp_path):
     lines = (out / "history.csv").read_text().splitlines()
     assert len(lines) == 1 and lines[0].startswith("time_s,")
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "singular_control"
+    assert s["status"] == "target_abeam"
     assert s["metrics"]["stop_time_s"] == 0.0
+
+
+def test_out_that_is_a_file_exits_2_before_flying(tmp_path, capsys):
+    blocker = tmp_path / "taken"
+    blocker.write_text("not a folder")
+    assert cli.main(["run", "paper", "--out", str(blocker)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "taken" in err[0] and "Traceback" not in err[0]
+
+
+def test_coarse_step_for_the_sliding_loop_warns(tmp_path, capsys):
+    """k omega_n dt = 20 * pi/3 * 0.05 = 1.05 > 0.45 (method.md): flown, but with a warning."""
+    path = tmp_path / "coarse.toml"
+    path.write_text("[simulation]\nduration_s = 2.0\nstep_s = 0.05\n")
+    assert cli.main(["run", str(path), "--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err
+    assert "warning" in err and "step_s" in err
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert any("1.05" in w for w in summary["warnings"])
+    fine = simulate(load_scenario("paper").model_copy(update={}), "smigc", record_history=False)
+    assert fine.extra["warnings"] == []

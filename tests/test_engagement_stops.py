@@ -36,6 +36,7 @@ REASON_WORDS = {
     Status.NON_FINITE: "non-finite",
     Status.PITCH_SINGULAR: "pitch",
     Status.COLLISION: "target",
+    Status.TARGET_ABEAM: "abeam",
 }
 
 
@@ -63,7 +64,7 @@ def test_history_holds_the_steps_before_the_stop(stopped):
     n = len(res.time_s)
     stop = res.metrics["stop_time_s"]
     assert n == round(stop / DT)
-    assert n == res.extra["steps"]
+    assert n == res.extra["rows"]
     np.testing.assert_allclose(res.time_s, np.arange(n) * DT, atol=1e-12)
     for name, values in res.channels.items():
         assert len(values) == n, name
@@ -142,7 +143,7 @@ def test_head_on_collision_is_detected_at_the_default_step(controller):
     assert res.status == Status.COLLISION
 
 
-def test_target_abeam_at_start_is_singular_control_with_no_rows():
+def test_target_abeam_at_start_stops_smigc_with_no_rows():
     """a = -x_R/R = 0 at t = 0: SMIGC is undefined (method.md); PPG/DI is not affected."""
     data = {
         "chaser": {"north_m": 0.0, "east_m": 0.0, "altitude_m": 1000.0},
@@ -150,10 +151,21 @@ def test_target_abeam_at_start_is_singular_control_with_no_rows():
         "simulation": {"duration_s": 5.0},
     }
     res = simulate(scenario_from_dict(data))
-    assert res.status == Status.SINGULAR_CONTROL
-    assert "singular" in res.message and "t = 0.00 s" in res.message
+    assert res.status == Status.TARGET_ABEAM
+    assert "abeam" in res.message and "t = 0.00 s" in res.message
     assert len(res.time_s) == 0
     assert res.metrics["stop_time_s"] == 0.0
     assert res.metrics["flown_s"] == 0.0
     assert math.isnan(res.metrics["los_below_5deg_after_s"])
     assert simulate(scenario_from_dict(data), "ppg-di").completed
+
+
+def test_smigc_stops_when_the_target_falls_behind():
+    """Behind the target SMIGC's surfaces also vanish at a 180 deg LOS error: it must stop."""
+    data = {"target": {"north_m": -5000.0}, "simulation": {"duration_s": 30.0}}
+    res = simulate(scenario_from_dict(data))
+    assert res.status == Status.TARGET_ABEAM
+    assert np.all(np.isfinite(res["los_error_deg"]))
+    assert len(res.time_s) == 0 or res["los_error_deg"].max() <= 88.0
+    ppg = simulate(scenario_from_dict(data), "ppg-di")
+    assert ppg.status != Status.TARGET_ABEAM

@@ -63,6 +63,8 @@ def _write_run(result, out: Path) -> None:
 
 
 def _print_result(result, out: Path) -> None:
+    for warning in result.extra.get("warnings", []):
+        print(f"smigc: warning: {warning}", file=sys.stderr)
     m = result.metrics
     law = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}[result.controller]
     print(f"{law} on {result.scenario.name!r}: {result.status.label} - {result.message}")
@@ -79,7 +81,7 @@ def _print_result(result, out: Path) -> None:
 
 
 def _fmt(value) -> str:
-    return "never" if value is None or value != value else f"{value:.2f}"
+    return "n/a" if value is None or value != value else f"{value:.2f}"
 
 
 def _progress() -> bool:
@@ -102,9 +104,10 @@ def _cmd_run(args) -> int:
     scenario = load_scenario(args.scenario)
     if args.controller:
         scenario = scenario.with_controller(args.controller)
+    out = Path(args.out) if args.out else _default_out(scenario, scenario.controller.kind)
+    out.mkdir(parents=True, exist_ok=True)
     _note_first_compile()
     result = simulate(scenario, progress=_progress())
-    out = Path(args.out) if args.out else _default_out(scenario, scenario.controller.kind)
     _write_run(result, out)
     _print_result(result, out)
     return 0
@@ -152,6 +155,7 @@ def _cmd_compare(args) -> int:
 
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else _default_out(scenario, "compare")
+    out.mkdir(parents=True, exist_ok=True)
     _note_first_compile()
     results = []
     for kind in ("ppg-di", "smigc"):
@@ -180,6 +184,8 @@ def _cmd_montecarlo(args) -> int:
         raise ValueError(f"--n must be >= 1, got {args.n}")
     if args.chunk_size < 1:
         raise ValueError(f"--chunk-size must be >= 1, got {args.chunk_size}")
+    if args.seed < 0:
+        raise ValueError(f"--seed must be >= 0, got {args.seed}")
     if args.workers is not None and args.workers < 0:
         raise ValueError(f"--workers must be >= 0, got {args.workers}")
     base, dispersions = mc.load_campaign_spec(args.scenario)
@@ -295,6 +301,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"smigc: error: {exc}", file=sys.stderr)
         return 2
     except FileNotFoundError as exc:
+        print(f"smigc: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
         print(f"smigc: error: {exc}", file=sys.stderr)
         return 2
     except MemoryError:

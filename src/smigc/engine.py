@@ -101,6 +101,11 @@ STATUS_SINGULAR = 5
 STATUS_NONFINITE = 6
 STATUS_PITCH = 7
 STATUS_COLLISION = 8
+STATUS_TARGET_ABEAM = 9
+
+SMIGC_MIN_COS_LOS = 0.05
+"""SMIGC needs a = -x_R/R < 0: below this cos(LOS error) (about 87 deg) the target is abeam
+or behind, G_s is singular and the law undefined (method.md, known limits)."""
 
 (
     H_TIME,
@@ -527,6 +532,12 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
                 truth[cc.I_LOAD] = _true_load_factor(S, C[C_THROTTLE], P, T, xd_plant)
             if _closest_approach(S, xd_truth, truth, dt) < P[P_COLLISION]:
                 status = STATUS_COLLISION
+        if (
+            status == STATUS_RUNNING
+            and int(P[P_CONTROLLER]) == CONTROLLER_SMIGC
+            and ctx[cc.I_XR] < SMIGC_MIN_COS_LOS * ctx[cc.I_RANGE]
+        ):
+            status = STATUS_TARGET_ABEAM
         if status == STATUS_RUNNING:
             if int(P[P_CONTROLLER]) == CONTROLLER_SMIGC:
                 ok = smigc_step(

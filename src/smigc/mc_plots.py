@@ -91,7 +91,7 @@ def figure_departures(frame):
     for j, law in enumerate(laws):
         sub = frame[frame["controller"] == law]
         ax = axes[0, j]
-        heading = sub["chaser.heading_deg"] if "chaser.heading_deg" in sub else 0.0
+        heading = sub["initial_chaser_heading_deg"]
         rel = ((sub["initial_los_bearing_deg"] - heading + 180.0) % 360.0) - 180.0
         ok = sub["status"] == "completed"
         ax.scatter(

@@ -37,10 +37,13 @@ METRIC_NAMES = (
 
 
 def _settle(last_bad: float, final_t: float, dt: float, completed: bool) -> float:
-    """Time after which a condition held to the end: 0 if always, NaN if never/not known."""
+    """Time after which a condition held to the end: 0 if always, NaN if never or the run
+    stopped early (a stopped run has no "end" to hold to)."""
+    if not completed:
+        return math.nan
     if last_bad < 0.0:
         return 0.0
-    if not completed or last_bad >= final_t - 0.5 * dt:
+    if last_bad >= final_t - 0.5 * dt:
         return math.nan
     return round(last_bad + dt, 9)
 

@@ -151,6 +151,9 @@ def _chunk_frame(campaign, lo, hi, law, rows, flown):
     records["initial_range_m"] = [g[0] for g in geometry]
     records["initial_los_bearing_deg"] = [g[1] for g in geometry]
     records["initial_los_elevation_deg"] = [g[2] for g in geometry]
+    records["initial_chaser_heading_deg"] = [
+        s.chaser.heading_deg if isinstance(s, Scenario) else math.nan for _, s in rows
+    ]
     status, message = [], []
     metrics = {name: [] for name in METRIC_NAMES}
     j = 0
@@ -275,6 +278,7 @@ def _run_dask(spec, todo, out, workers, scheduler, bar, laws):
 
 
 PERCENTILES = (5, 25, 50, 75, 95)
+NOT_FLOWN_STATUSES = ("invalid_sample", "untrimmable")
 SETTLING = ("los_below_5deg_after_s", "los_below_1deg_after_s", "range_within_10m_after_s")
 PEAKS = ("peak_alpha_deg", "peak_abs_beta_deg", "peak_load_factor_g")
 
@@ -285,12 +289,14 @@ def summarize(frame) -> dict:
     completed = frame["status"] == "completed"
     conv5 = completed & frame["los_below_5deg_after_s"].notna()
     conv1 = completed & frame["los_below_1deg_after_s"].notna()
+    flown = ~frame["status"].isin(NOT_FLOWN_STATUSES)
     out = {
         "engagements": n,
         "completed": int(completed.sum()),
         "convergence_rate": float(conv1.mean()) if n else math.nan,
         "convergence_rate_5deg": float(conv5.mean()) if n else math.nan,
         "percentiles": list(PERCENTILES),
+        "percentiles_over": "completed engagements in which the condition settled (peaks: all completed)",
     }
     for name in SETTLING + PEAKS:
         values = frame.loc[completed, name].dropna().to_numpy()
@@ -299,7 +305,8 @@ def summarize(frame) -> dict:
             if len(values)
             else {f"p{p}": None for p in PERCENTILES}
         )
-    out["departures_by_reason"] = {k: int(v) for k, v in frame.loc[~completed, "status"].value_counts().items()}
+    out["departures_by_reason"] = {k: int(v) for k, v in frame.loc[~completed & flown, "status"].value_counts().items()}
+    out["not_flown_by_reason"] = {k: int(v) for k, v in frame.loc[~flown, "status"].value_counts().items()}
     return out
 
 

@@ -102,8 +102,9 @@ def figure_attitude(runs):
         axes[0, j].plot(t, res["alpha_deg"], label="alpha")
         if "alpha_cmd_deg" in res.channels:
             axes[0, j].plot(t, res["alpha_cmd_deg"], "--", label="alpha command")
-        axes[1, j].plot(t, res["roll_deg"], label="roll")
+        axes[1, j].plot(t, res["roll_deg"], label="roll (Euler)")
         if "bank_cmd_deg" in res.channels:
+            axes[1, j].plot(t, res["bank_deg"], ":", label="bank (wind axes)")
             axes[1, j].plot(t, res["bank_cmd_deg"], "--", label="bank command")
         axes[2, j].plot(t, res["beta_deg"], label="beta")
         axes[0, j].set_ylabel("alpha [deg]")

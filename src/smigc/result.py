@@ -27,6 +27,7 @@ class Status(enum.IntEnum):
     NON_FINITE = E.STATUS_NONFINITE
     PITCH_SINGULAR = E.STATUS_PITCH
     COLLISION = E.STATUS_COLLISION
+    TARGET_ABEAM = E.STATUS_TARGET_ABEAM
 
     @property
     def label(self) -> str:
@@ -39,8 +40,8 @@ class Status(enum.IntEnum):
         return {
             Status.COMPLETED: "flew the whole scenario",
             Status.RUNNING: "not finished",
-            Status.ALPHA_OUT_OF_TABLES: f"angle of attack left the tables' range "
-            f"({limits['alpha_min_deg']:g}..{limits['alpha_max_deg']:g} deg){at}",
+            Status.ALPHA_OUT_OF_TABLES: f"angle of attack beyond the stop limits "
+            f"({limits['alpha_min_deg']:g}..{limits['alpha_max_deg']:g} deg; the tables span -10..45 deg){at}",
             Status.BETA_OUT_OF_TABLES: f"sideslip left the tables' +-{limits['beta_max_deg']:g} deg{at}",
             Status.SPEED_TOO_LOW: f"speed fell below {limits['min_speed_mps']:g} m/s{at}",
             Status.GROUND: f"the chaser hit the ground{at}",
@@ -48,6 +49,8 @@ class Status(enum.IntEnum):
             Status.NON_FINITE: f"a state or command became non-finite{at}",
             Status.PITCH_SINGULAR: f"pitch reached +-90 deg, where the Euler kinematics are singular{at}",
             Status.COLLISION: f"the chaser reached the target (range below {limits['collision_range_m']:g} m){at}",
+            Status.TARGET_ABEAM: f"the target is abeam or behind the chaser (LOS error beyond "
+            f"{limits['smigc_max_los_error_deg']:.0f} deg), where SMIGC is undefined{at}",
         }[self]
 
 

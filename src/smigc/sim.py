@@ -35,8 +35,15 @@ STOP_LIMITS = {
     "beta_max_deg": 30.0,
     "min_speed_mps": 60.0,
     "collision_range_m": 1.0,
+    "smigc_max_los_error_deg": math.degrees(math.acos(E.SMIGC_MIN_COS_LOS)),
 }
-"""Stop conditions: alpha/beta beyond the tables' 45/30 deg, too slow, range ~0."""
+"""Stop conditions: alpha beyond +-45 deg (the tables end at -10 and 45; the lower stop is
+wider because the law's negative-g answer to a target below dips to about -20 deg on the
+extrapolated tables, method.md), |beta| beyond the tables' 30 deg, too slow, range ~0, and,
+for SMIGC, a target abeam or behind."""
+
+SMIGC_STEP_BOUND = 0.45
+"""method.md: the discrete sliding loop needs k omega_n dt below about 0.45."""
 
 REVERSAL_DEADBAND_DPS = 0.5
 """A command reversal counts only between command moves faster than this, deg/s."""
@@ -130,6 +137,18 @@ def pack(scenario: Scenario, controller=None) -> Packed:
     return Packed(S, C, P, law, tr.throttle)
 
 
+def step_warnings(law, step_s: float) -> list[str]:
+    """Warnings about a law and step that are valid but likely to misbehave."""
+    if isinstance(law, SMIGC):
+        product = law.k_per_s * law.omega_n_rps * step_s
+        if product > SMIGC_STEP_BOUND:
+            return [
+                f"k * omega_n * step_s = {product:.2f} exceeds ~{SMIGC_STEP_BOUND}: the discrete sliding loop "
+                "may limit-cycle (method.md); use a smaller simulation.step_s"
+            ]
+    return []
+
+
 def stop_message(status: Status, stop_time_s: float | None) -> str:
     """The one-line explanation of a status."""
     return status.describe(stop_time_s, STOP_LIMITS)
@@ -150,6 +169,7 @@ def simulate(scenario: Scenario, controller=None, *, record_history: bool = True
         Show a progress bar on stderr.
     """
     packed = pack(scenario, controller)
+    warnings = step_warnings(packed.controller, scenario.simulation.step_s)
     T = packed_tables(scenario.simulation.tables)
     n = scenario.simulation.n_steps
     S = packed.state.copy()
@@ -193,5 +213,5 @@ def simulate(scenario: Scenario, controller=None, *, record_history: bool = True
         scenario=scenario,
         wall_time_s=wall,
         version=__version__,
-        extra={"step_s": dt, "steps": rows, "trim_throttle": packed.trim_throttle},
+        extra={"step_s": dt, "rows": rows, "trim_throttle": packed.trim_throttle, "warnings": warnings},
     )
