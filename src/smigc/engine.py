@@ -23,7 +23,7 @@ from smigc.control.ppg_di import ppg_di_step
 from smigc.control.range_keeper import range_keeper_throttle
 from smigc.control.smigc import smigc_step
 from smigc.f16 import kernels
-from smigc.f16.actuators import actuator_rate, clip
+from smigc.f16.actuators import BANDWIDTH_RPS, POSITION_LIMIT_DEG, RATE_LIMIT_DPS, actuator_rate, clip
 from smigc.targets import target_derivative
 
 _CACHE = True
@@ -183,8 +183,8 @@ C_INITIALIZED = 3
 C_THROTTLE = 4
 C_SIZE = 5
 
-POSITION_LIMITS = np.array([25.0, 21.5, 30.0])
-RATE_LIMITS = np.array([60.0, 80.0, 120.0])
+POSITION_LIMITS = POSITION_LIMIT_DEG
+RATE_LIMITS = RATE_LIMIT_DPS
 
 
 @njit(cache=_CACHE)
@@ -210,7 +210,9 @@ def _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, actuato
     """The actuator lags (zero when the surfaces follow their commands) and the target's rates."""
     for i in range(3):
         if actuators:
-            dS[S_SURF + i] = actuator_rate(S[S_SURF + i], cmd_surf[i], 20.2, RATE_LIMITS[i], POSITION_LIMITS[i])
+            dS[S_SURF + i] = actuator_rate(
+                S[S_SURF + i], cmd_surf[i], BANDWIDTH_RPS, RATE_LIMITS[i], POSITION_LIMITS[i]
+            )
         else:
             dS[S_SURF + i] = 0.0
     target_derivative(

@@ -15,6 +15,8 @@ from numba import njit
 BANDWIDTH_RPS = 20.2
 RATE_LIMIT_DPS = np.array([60.0, 80.0, 120.0])
 POSITION_LIMIT_DEG = np.array([25.0, 21.5, 30.0])
+RATE_LIMIT_DPS.setflags(write=False)
+POSITION_LIMIT_DEG.setflags(write=False)
 SURFACES = ("elevator", "aileron", "rudder")
 
 _CACHE = True
@@ -43,7 +45,12 @@ def actuator_rate(delta, cmd, bandwidth, rate_limit, position_limit):
 
 @dataclass(frozen=True)
 class ActuatorModel:
-    """Actuator settings. With ``enabled=False`` surfaces follow the clipped command at once."""
+    """Actuator settings, evaluated from Python (e.g. to study a surface's response).
+
+    With ``enabled=False`` surfaces follow the clipped command at once. The engagement
+    engine flies this module's constants (the defaults here); a scenario switches its
+    actuators on or off with ``simulation.actuators``.
+    """
 
     enabled: bool = True
     bandwidth_rps: float = BANDWIDTH_RPS
