@@ -230,9 +230,9 @@ def _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, actuato
 
 
 @njit(cache=_CACHE, inline="always")
-def derivatives(S, cmd_surf, throttle, P, T, t, active, tgt_vh, tgt_vv, dS):
-    """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
-    kernels.xdot_perturbed(
+def _plant_xdot(S, throttle, P, T, xd):
+    """The derivative of the aircraft actually flown (the model perturbed by P's scales)."""
+    return kernels.xdot_perturbed(
         S[:13],
         throttle,
         S[S_SURF],
@@ -240,12 +240,18 @@ def derivatives(S, cmd_surf, throttle, P, T, t, active, tgt_vh, tgt_vv, dS):
         S[S_SURF + 2],
         P[P_XCG],
         T,
-        dS[:13],
+        xd,
         P[P_AERO_SCALE],
         P[P_CONTROL_SCALE],
         P[P_MASS_SCALE],
         P[P_INERTIA_SCALE],
     )
+
+
+@njit(cache=_CACHE, inline="always")
+def derivatives(S, cmd_surf, throttle, P, T, t, active, tgt_vh, tgt_vv, dS):
+    """dS/dt of the engagement state under held commands (surfaces elevator, aileron, rudder)."""
+    _plant_xdot(S, throttle, P, T, dS[:13])
     _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, P[P_ACTUATORS] > 0.5, dS)
 
 
@@ -415,20 +421,7 @@ def measure(S, P, k, out):
 @njit(cache=_CACHE)
 def _true_load_factor(S, throttle, P, T, xd):
     """Load factor (g) of the aircraft actually flown, when it differs from the model."""
-    qbar, _, thrust, cx, _, cz = kernels.xdot_perturbed(
-        S[:13],
-        throttle,
-        S[S_SURF],
-        S[S_SURF + 1],
-        S[S_SURF + 2],
-        P[P_XCG],
-        T,
-        xd,
-        P[P_AERO_SCALE],
-        P[P_CONTROL_SCALE],
-        P[P_MASS_SCALE],
-        P[P_INERTIA_SCALE],
-    )
+    qbar, _, thrust, cx, _, cz = _plant_xdot(S, throttle, P, T, xd)
     sa, ca = math.sin(S[1]), math.cos(S[1])
     lift = qbar * kernels.S_FT2 * (-cz * ca + cx * sa)
     return (lift + thrust * sa) / (kernels.MASS_SLUG * P[P_MASS_SCALE] * kernels.G_FTPS2)
