@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from engagement_states import states_along as _states_along
 from smigc import PPGDI
 from smigc import engine as E
 from smigc.control import common as cc
@@ -23,18 +24,7 @@ MASS_SLUG = 1.0 / 1.57e-3
 
 
 def states_along(times, controller="ppg-di"):
-    packed = pack(load_scenario("paper"), controller)
-    S, C, P = packed.state.copy(), packed.controller_state.copy(), packed.params
-    M = np.zeros(E.M_SIZE)
-    E.init_metrics(M)
-    dt = P[E.P_DT]
-    out, k = [], 0
-    for t in sorted(times):
-        kt = round(t / dt)
-        assert E.run_steps(S, C, P, T, M, k, kt, np.zeros((0, E.H_SIZE))) == E.STATUS_RUNNING
-        k = kt
-        out.append((S.copy(), C[E.C_THROTTLE], P))
-    return out
+    return _states_along(times, controller)
 
 
 def generic_states(n, seed):
