@@ -469,20 +469,21 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
     work = np.empty((5, S.shape[0]))
     scratch = np.empty((6, 3, 3))
     noisy = _has_noise(P)
-    reuse = (
-        P[P_ACTUATORS] > 0.5
-        and P[P_AERO_SCALE] == 1.0
-        and P[P_CONTROL_SCALE] == 1.0
-        and P[P_MASS_SCALE] == 1.0
-        and P[P_INERTIA_SCALE] == 1.0
-    )
-    no_reuse = np.empty(0)
     perturbed = not (
         P[P_AERO_SCALE] == 1.0 and P[P_CONTROL_SCALE] == 1.0 and P[P_MASS_SCALE] == 1.0 and P[P_INERTIA_SCALE] == 1.0
     )
     xd_plant = np.empty(13)
     x_meas = np.empty(13)
     xd_truth = np.empty(13)
+    # RK4's first stage reuses the flown aircraft's derivative at the step start when the
+    # surfaces do not move at the step start (actuators on): the nominal context's when
+    # the aircraft is the model, the one the true load factor needed when it is not.
+    if P[P_ACTUATORS] <= 0.5:
+        first_stage = np.empty(0)
+    elif perturbed:
+        first_stage = xd_plant
+    else:
+        first_stage = xd_truth
     truth = np.empty(cc.CTX_SIZE)
     Bf_truth = np.empty((3, 3))
     record = hist.shape[0] > 0
@@ -640,7 +641,7 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
             h[H_MU_CMD] = guide[2]
             h[H_TGT_HEADING] = S[S_TGT + 3]
         if k < n_steps:
-            rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, xd_truth if reuse else no_reuse)
+            rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, first_stage)
     if k_end == n_steps + 1:
         M[M_STATUS] = STATUS_COMPLETED
         return STATUS_COMPLETED
