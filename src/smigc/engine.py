@@ -459,9 +459,6 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
     """
     n_steps = int(P[P_N_STEPS])
     dt = P[P_DT]
-    xd = np.empty(13)
-    ctx = np.empty(cc.CTX_SIZE)
-    Bf = np.empty((3, 3))
     cmd = np.empty(3)
     sigma = np.zeros(3)
     guide = np.full(3, np.nan)
@@ -486,6 +483,15 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
         first_stage = xd_truth
     truth = np.empty(cc.CTX_SIZE)
     Bf_truth = np.empty((3, 3))
+    # What the controller sees: the truth itself, or its own context from noisy sensors.
+    if noisy:
+        xd = np.empty(13)
+        ctx = np.empty(cc.CTX_SIZE)
+        Bf = np.empty((3, 3))
+    else:
+        xd = xd_truth
+        ctx = truth
+        Bf = Bf_truth
     record = hist.shape[0] > 0
     k_end = min(k1, n_steps + 1)
     for k in range(k0, k_end):
@@ -520,10 +526,6 @@ def run_steps(S, C, P, T, M, k0, k1, hist):
                     ctx,
                     Bf,
                 )
-            else:
-                ctx[:] = truth
-                Bf[:, :] = Bf_truth
-                xd[:] = xd_truth
             if perturbed:
                 truth[cc.I_LOAD] = _true_load_factor(S, C[C_THROTTLE], P, T, xd_plant)
             if _closest_approach(S, xd_truth, truth, dt) < P[P_COLLISION]:
