@@ -582,13 +582,16 @@ def _snapshots(packed, T):
     for p in packed:
         step_fn = type(p.controller).compiled_step()
         S, C, LS = p.state.copy(), p.controller_state.copy(), p.law_state.copy()
-        air = (p.air_params, p.air_state.copy()) if _HAS_AIR else ()
+        air_fn = E.air_kernel(p.air_params.size > 1)
+        AS = p.air_state.copy()
         M = np.zeros(E.M_SIZE)
         E.init_metrics(M)
         n = int(p.params[E.P_N_STEPS])
         dt = p.params[E.P_DT]
         for k0 in range(0, n, SNAPSHOT_EVERY):
-            code = run(step_fn, S, C, p.params, T, p.law_params, LS, *air, M, k0, k0 + SNAPSHOT_EVERY, hist0)
+            code = run(
+                step_fn, air_fn, S, C, p.params, T, p.law_params, LS, p.air_params, AS, M, k0, k0 + SNAPSHOT_EVERY, hist0
+            )
             if code != E.STATUS_RUNNING:
                 break
             S_.append(S.copy())
@@ -632,7 +635,7 @@ def _observe_air(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed,
 
 @njit(cache=False, inline="always")
 def _observe_no_air(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
-    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed)
+    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, np.zeros(1))
 
 
 _PLANT = _plant_air if _HAS_AIR else _plant_no_air
