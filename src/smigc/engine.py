@@ -31,12 +31,12 @@ from smigc import status as st
 from smigc.air.kernels import AIR_OUT_SIZE
 from smigc.f16 import kernels
 from smigc.f16.actuators import BANDWIDTH_RPS, POSITION_LIMIT_DEG, RATE_LIMIT_DPS, actuator_rate, clip
-from smigc.laws.context import observe_into
+from smigc.laws.context import observe_pair_into
 from smigc.laws.interface import DIAG_SIZE, LAW_FUNCTION, TABLES_TYPE
 from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.laws.range_keeper import range_keeper_throttle
 from smigc.rng import noise_normal  # noqa: F401  (re-exported for tests)
-from smigc.targets import target_derivative
+from smigc.targets import target_derivative_trig
 
 _CACHE = True
 
@@ -186,6 +186,7 @@ def loop_state_size(latency_steps: int) -> int:
     """Length of the loop-state vector ``C`` for a latency of ``latency_steps`` steps."""
     return C_RING + (latency_steps + 1) * OBS_SIZE
 
+
 POSITION_LIMITS = POSITION_LIMIT_DEG
 RATE_LIMITS = RATE_LIMIT_DPS
 
@@ -271,8 +272,8 @@ def _add_wind(xd, air):
 
 
 @njit(cache=_CACHE, inline="always")
-def _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, actuators, dS):
-    """The actuator lags (zero when the surfaces follow their commands) and the target's rates."""
+def _surface_rates(S, cmd_surf, actuators, dS):
+    """The actuator lags (zero when the surfaces follow their commands)."""
     for i in range(3):
         if actuators:
             dS[S_SURF + i] = actuator_rate(
@@ -280,18 +281,6 @@ def _surface_and_target_rates(S, cmd_surf, P, t, active, tgt_vh, tgt_vv, actuato
             )
         else:
             dS[S_SURF + i] = 0.0
-    target_derivative(
-        S[S_TGT:],
-        tgt_vh,
-        tgt_vv,
-        int(P[P_TGT_KIND]),
-        P[P_TGT_RATE],
-        P[P_TGT_START],
-        P[P_TGT_PERIOD],
-        t,
-        active,
-        dS[S_TGT:],
-    )
 
 
 @njit(cache=_CACHE)
@@ -302,6 +291,10 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     at ``S`` with the current surfaces, so that the first stage reuses it (only the power
     lag, the one part that depends on the new throttle, is evaluated again); an empty array
     means "evaluate it". ``air`` is the disturbance, held over the step.
+
+    The target's stages depend on nothing of the chaser's; a stage whose target heading
+    equals the previous stage's (every stage of a straight flight, the two midpoint stages
+    of a steady turn) reuses its cosine and sine.
     """
     tmp = work[4]
     n = S.shape[0]
@@ -309,6 +302,8 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     vh = P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA])
     vv = P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA])
     actuators = P[P_ACTUATORS] > 0.5
+    kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
+    heading, c_head, s_head = math.nan, 0.0, 0.0
     for stage in range(4):
         k = work[stage]
         h = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
@@ -326,7 +321,11 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
             _add_wind(k, air)
         else:
             _plant_xdot(tmp, throttle, P, T, k[:13], air)
-        _surface_and_target_rates(tmp, cmd_surf, P, t + h, active, vh, vv, actuators, k)
+        _surface_rates(tmp, cmd_surf, actuators, k)
+        if tmp[S_TGT + 3] != heading:
+            heading = tmp[S_TGT + 3]
+            c_head, s_head = math.cos(heading), math.sin(heading)
+        target_derivative_trig(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
     k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
     for i in range(n):
         S[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -432,8 +431,10 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
 
     The truth is the flown aircraft (the model perturbed by P's scales) at the true state;
     the law observes the nominal model at the sensed state. When the two coincide (no noise,
-    no model error) ``obs`` is ``truth`` and one evaluation serves both. One call site in a
-    loop of one or two passes, so that the observation is compiled once. Returns a stop
+    no model error) ``obs`` is ``truth`` and one evaluation serves both; with model error
+    but no noise one pass fills both (they share the state: only the scaled part differs);
+    with noise, two passes at two states. One call site in a loop of one or two passes, so
+    that the observation is compiled once. Returns a stop
     status or RUNNING. Both see the disturbance ``air``; the LOS and the target's velocity are
     taken relative to the steady air mass, the frame of the velocity axes (docs/air.md).
     """
@@ -442,10 +443,10 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
     nominal = (1.0, 1.0, 1.0, 1.0)
     if noisy:
         sensors.measure(S, P[P_SENSORS:], k, x_meas)
-    for sensed in range(2 if (noisy or perturbed) else 1):
-        x = x_meas if (sensed == 1 and noisy) else S[:13]
-        observe_into(
-            x,
+    pair = perturbed and not noisy
+    for sensed in range(2 if noisy else 1):
+        observe_pair_into(
+            x_meas if sensed == 1 else S[:13],
             surfaces,
             C[C_THROTTLE],
             S[S_TGT:],
@@ -457,6 +458,10 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
             obs if sensed == 1 else truth,
             nominal if sensed == 1 else flown,
             air,
+            xd_obs,
+            obs,
+            nominal,
+            pair,
         )
     obs[OBS.time_s] = t
     obs[OBS.step_s] = P[P_DT] * P[P_SAMPLE_STEPS]
@@ -464,10 +469,18 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
     obs[OBS.mass_slug] = kernels.MASS_SLUG
     if _closest_approach(S, xd_truth, truth, P[P_DT]) < P[P_COLLISION]:
         return STATUS_COLLISION
-    for i in range(OBS_SIZE):
-        if not math.isfinite(obs[i]):
-            return STATUS_NONFINITE
+    if not _all_finite(obs):
+        return STATUS_NONFINITE
     return STATUS_RUNNING
+
+
+@njit(cache=_CACHE, inline="always")
+def _all_finite(a):
+    """True when every element of ``a`` is finite (one pass, no early exit: it vectorises)."""
+    ok = True
+    for i in range(a.shape[0]):
+        ok &= math.isfinite(a[i])
+    return ok
 
 
 @njit(cache=_CACHE, inline="always")

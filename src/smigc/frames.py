@@ -49,9 +49,6 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     ca, sa, cb, sb, cf, sf, ct, st
         Cosines and sines of alpha, beta, phi and theta (the model has them already).
     """
-    p = x[6]
-    q = x[7]
-    r = x[8]
     v_n = xd[9]
     v_e = xd[10]
     v_up = xd[11]
@@ -80,6 +77,18 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     cm = w33 / hyp
     sm = w23 / hyp
 
+    gamma_dot, lam_dot_cg, mu_dot = wind_axis_rates(x, xd, ca, sa, cb, sb, cg, sg, cm, sm)
+    return gamma, lam, mu, gamma_dot, lam_dot_cg, mu_dot, cg, sg, cl, sl, cm, sm
+
+
+@njit(cache=_CACHE, inline="always")
+def wind_axis_rates(x, xd, ca, sa, cb, sb, cg, sg, cm, sm):
+    """(gamma_dot, lam_dot_cos_gamma, mu_dot) of :func:`wind_axis_angles_trig` from the body
+    rates, the model's alpha-dot and beta-dot in ``xd``, and the cosines and sines of alpha,
+    beta, gamma and mu (the angles themselves do not depend on ``xd``'s rates)."""
+    p = x[6]
+    q = x[7]
+    r = x[8]
     alpha_dot = xd[1]
     beta_dot = xd[2]
     p_w = ca * cb * p + sb * q + sa * cb * r - alpha_dot * sb
@@ -88,7 +97,7 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     gamma_dot = q_w * cm - r_w * sm
     lam_dot_cg = q_w * sm + r_w * cm
     mu_dot = p_w + sg / cg * lam_dot_cg
-    return gamma, lam, mu, gamma_dot, lam_dot_cg, mu_dot, cg, sg, cl, sl, cm, sm
+    return gamma_dot, lam_dot_cg, mu_dot
 
 
 @njit(cache=_CACHE, inline="always")

@@ -38,7 +38,28 @@ def target_derivative(target, speed_horizontal, speed_vertical, kind, turn_rate,
     unit of ``target`` per second (the flight-path angle is constant, so the integrator
     evaluates them once per step); angles in rad.
     """
-    out[0] = speed_horizontal * math.cos(target[3])
-    out[1] = speed_horizontal * math.sin(target[3])
+    target_derivative_trig(
+        math.cos(target[3]),
+        math.sin(target[3]),
+        speed_horizontal,
+        speed_vertical,
+        kind,
+        turn_rate,
+        start_s,
+        period_s,
+        t,
+        active,
+        out,
+    )
+
+
+@njit(cache=_CACHE, inline="always")
+def target_derivative_trig(
+    cos_heading, sin_heading, speed_horizontal, speed_vertical, kind, turn_rate, start_s, period_s, t, active, out
+):
+    """:func:`target_derivative` from the cosine and sine of the target's heading (which
+    the integrator reuses between stages that share the heading)."""
+    out[0] = speed_horizontal * cos_heading
+    out[1] = speed_horizontal * sin_heading
     out[2] = speed_vertical
     out[3] = target_turn_rate(kind, turn_rate, start_s, period_s, t, active)

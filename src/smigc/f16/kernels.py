@@ -189,6 +189,20 @@ def aero_coefficients_scaled(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, aer
     terms of Cl, Cn and the elevator part CM(alpha, de) - CM(alpha, 0) of Cm);
     ``aero_scale`` then multiplies all six coefficients. 1.0 and 1.0 give the model.
     """
+    looked_up = aero_tables(alpha, beta, el, ail, rdr, T)
+    return aero_totals(looked_up, vt, p, q, r, xcg, aero_scale, control_scale)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def aero_tables(alpha, beta, el, ail, rdr, T):
+    """Every table look-up of the coefficients (data README section 6), before any scaling.
+
+    Returns (cx0, cy0, cz0, cl_basic, cl_control, cn_basic, cn_control, cm0, cm_de0, then the
+    nine damping derivatives CXq, CYr, CYp, CZq, Clr, Clp, Cmq, Cnr, Cnp): what
+    :func:`aero_totals` combines with the rates and the scales. Split off so that two
+    aircraft that differ only in their scales (the flown one and the law's nominal model)
+    share one look-up.
+    """
     a = alpha * RTOD
     b = beta * RTOD
     ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
@@ -204,30 +218,38 @@ def aero_coefficients_scaled(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, aer
         sgn = 0.0
     dail = ail / 20.0
     drdr = rdr / 30.0
+    return (
+        _interp2(T, OFF_CX, N_DE, ka, ta, ke, te),
+        -0.02 * b + 0.021 * dail + 0.086 * drdr,
+        _interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2) - 0.19 * (el / 25.0),
+        sgn * _interp2(T, OFF_CL, N_ABSBETA, ka, ta, kb, tb),
+        _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) * drdr,
+        sgn * _interp2(T, OFF_CN, N_ABSBETA, ka, ta, kb, tb),
+        _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) * drdr,
+        _interp2(T, OFF_CM, N_DE, ka, ta, ke, te),
+        _interp1(T, OFF_CM, N_DE, 2, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 0, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 1, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 2, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 3, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 4, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 5, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 6, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 7, ka, ta),
+        _interp1(T, OFF_DAMP, 9, 8, ka, ta),
+    )
 
-    cx0 = _interp2(T, OFF_CX, N_DE, ka, ta, ke, te)
-    cm0 = _interp2(T, OFF_CM, N_DE, ka, ta, ke, te)
-    cy0 = -0.02 * b + 0.021 * dail + 0.086 * drdr
-    cz0 = _interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2) - 0.19 * (el / 25.0)
-    cl0 = sgn * _interp2(T, OFF_CL, N_ABSBETA, ka, ta, kb, tb) + control_scale * (
-        _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) * drdr
-    )
-    cn0 = sgn * _interp2(T, OFF_CN, N_ABSBETA, ka, ta, kb, tb) + control_scale * (
-        _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) * drdr
-    )
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def aero_totals(looked_up, vt, p, q, r, xcg, aero_scale, control_scale):
+    """The six total coefficients (CX, CY, CZ, Cl, Cm, Cn) from :func:`aero_tables`' values:
+    the control terms times ``control_scale``, the damping and c.g. terms, all times
+    ``aero_scale`` (see :func:`aero_coefficients_scaled`)."""
+    cx0, cy0, cz0, cl_b, cl_c, cn_b, cn_c, cm0, cm_de0, cxq, cyr, cyp, czq, clr, clp, cmq, cnr, cnp = looked_up
+    cl0 = cl_b + control_scale * cl_c
+    cn0 = cn_b + control_scale * cn_c
     if control_scale != 1.0:
-        cm_de0 = _interp1(T, OFF_CM, N_DE, 2, ka, ta)
         cm0 = cm_de0 + control_scale * (cm0 - cm_de0)
-
-    cxq = _interp1(T, OFF_DAMP, 9, 0, ka, ta)
-    cyr = _interp1(T, OFF_DAMP, 9, 1, ka, ta)
-    cyp = _interp1(T, OFF_DAMP, 9, 2, ka, ta)
-    czq = _interp1(T, OFF_DAMP, 9, 3, ka, ta)
-    clr = _interp1(T, OFF_DAMP, 9, 4, ka, ta)
-    clp = _interp1(T, OFF_DAMP, 9, 5, ka, ta)
-    cmq = _interp1(T, OFF_DAMP, 9, 6, ka, ta)
-    cnr = _interp1(T, OFF_DAMP, 9, 7, ka, ta)
-    cnp = _interp1(T, OFF_DAMP, 9, 8, ka, ta)
 
     cq = CBAR_FT * q * (0.5 / vt)
     b2v = B_FT * (0.5 / vt)
@@ -269,13 +291,26 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
     p - p_g, q - q_g, r - r_g, while the states, the kinematics and the gyroscopic terms
     stay relative to the steady air mass (docs/air.md). The steady wind ``air[0:3]`` is
     not added here: the engine adds it to the position rates.
+
+    It is :func:`plant_terms` (everything the scales do not change) followed by
+    :func:`plant_dynamics`.
+    """
+    terms = plant_terms(x, throttle, el, ail, rdr, T, air)
+    return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def plant_terms(x, throttle, el, ail, rdr, T, air=None):
+    """The part of :func:`xdot_scaled` that no model-error scale changes: the trigonometry,
+    the air data, the engine and every table look-up (:func:`aero_tables`).
+
+    Returns a flat tuple for :func:`plant_dynamics`; evaluating it once and the dynamics
+    twice gives the derivatives of the flown and of the nominal aircraft at one state for
+    little more than the price of one.
     """
     vt = x[0]
     alpha = x[1]
     beta = x[2]
-    phi = x[3]
-    theta = x[4]
-    psi = x[5]
     p = x[6]
     q = x[7]
     r = x[8]
@@ -286,9 +321,6 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
     sbta = math.sin(beta)
     calp = math.cos(alpha)
     salp = math.sin(alpha)
-    uu = vt * calp * cbta
-    vv = vt * sbta
-    ww = vt * salp * cbta
 
     vt_a, alpha_a, beta_a, p_a, q_a, r_a = vt, alpha, beta, p, q, r
     if air is not None:
@@ -301,19 +333,33 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
         r_a = r - air[8]
     mach, qbar = air_data(vt_a, alt)
     power_cmd = throttle_gearing(throttle)
-    xd[12] = power_dot(power, power_cmd)
+    pdot = power_dot(power, power_cmd)
     t = thrust(power, alt, mach, T)
-    cxt, cyt, czt, clt, cmt, cnt = aero_coefficients_scaled(
-        vt_a, alpha_a, beta_a, p_a, q_a, r_a, el, ail, rdr, xcg, T, aero_scale, control_scale
+    looked_up = aero_tables(alpha_a, beta_a, el, ail, rdr, T)
+    return (
+        (cbta, sbta, calp, salp, qbar, mach, pdot, t, vt_a, p_a, q_a, r_a),
+        looked_up,
+        (math.sin(x[4]), math.cos(x[4]), math.sin(x[3]), math.cos(x[3]), math.sin(x[5]), math.cos(x[5])),
     )
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale):
+    """The state derivative into ``xd`` from :func:`plant_terms` for an aircraft with the
+    given scales (see :func:`xdot_scaled`, which returns the same tuple)."""
+    (cbta, sbta, calp, salp, qbar, mach, pdot, t, vt_a, p_a, q_a, r_a), looked_up, angles = terms
+    sth, cth, sph, cph, spsi, cpsi = angles
+    vt = x[0]
+    p = x[6]
+    q = x[7]
+    r = x[8]
+    uu = vt * calp * cbta
+    vv = vt * sbta
+    ww = vt * salp * cbta
+    xd[12] = pdot
+    cxt, cyt, czt, clt, cmt, cnt = aero_totals(looked_up, vt_a, p_a, q_a, r_a, xcg, aero_scale, control_scale)
     rm = RM_PER_SLUG / mass_scale
     ri = 1.0 / inertia_scale
-    sth = math.sin(theta)
-    cth = math.cos(theta)
-    sph = math.sin(phi)
-    cph = math.cos(phi)
-    spsi = math.sin(psi)
-    cpsi = math.cos(psi)
     qs = qbar * S_FT2
     gcth = G_FTPS2 * cth
 
@@ -453,10 +499,15 @@ def moment_control_jacobian(x, el, xcg, T, B, off):
     Exact for the tabulated model: Cl and Cn are linear in aileron and rudder, Cm is
     piecewise linear in elevator, so the slope is the one of the cell the look-up uses.
     """
-    vt = x[0]
+    moment_control_jacobian_qbar(x, el, xcg, T, B, off, air_data(x[0], x[11])[1])
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def moment_control_jacobian_qbar(x, el, xcg, T, B, off, qbar):
+    """:func:`moment_control_jacobian` at the dynamic pressure ``qbar`` (lbf/ft^2) the caller
+    already has for this state."""
     a = x[1] * RTOD
     b = x[2] * RTOD
-    _, qbar = air_data(vt, x[11])
     ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
     ke, _ = _cell(el, DE0_DEG, DDE_DEG, N_DE)
     ks, ts = _cell(b, BETA0_DEG, DBETA_DEG, N_BETA)

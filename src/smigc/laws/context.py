@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from smigc.f16 import kernels
-from smigc.frames import to_velocity_axes, wind_axis_angles_trig
+from smigc.frames import to_velocity_axes, wind_axis_angles_trig, wind_axis_rates
 from smigc.laws.observation import BF, OBS, OBS_SIZE
 
 SINGULAR_TOL = 1e-9
@@ -46,8 +46,27 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
         steady wind ``air[0:3]`` (NED ft/s) makes the target's velocity relative to the air
         mass. ``xd`` keeps the air-relative position rates.
     """
-    qbar, mach, thrust, cx, cy, cz, ca, sa, cb, sb, cf, sf, ct, st = kernels.xdot_scaled(
-        x, throttle, surfaces[0], surfaces[1], surfaces[2], xcg, T, xd, scales[0], scales[1], scales[2], scales[3], air
+    observe_pair_into(
+        x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, obs, scales, air, xd, obs, scales, False
+    )
+
+
+@njit(cache=_CACHE, inline="always")
+def observe_pair_into(
+    x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, obs, scales, air, xd2, obs2, scales2, pair
+):
+    """:func:`observe_into` for the aircraft of ``scales`` into ``xd``, ``obs`` and, when
+    ``pair``, also for the aircraft of ``scales2`` at the same state into ``xd2``, ``obs2``.
+
+    The two observations differ only where the scales enter (the state derivative, its
+    wind-axis rates, the forces and the load factor), so the second costs one evaluation of
+    :func:`smigc.f16.kernels.plant_dynamics`: the trigonometry, the table look-ups, the LOS,
+    B_f and the lift-curve slope are computed once. Each observation equals, bit for bit,
+    the one :func:`observe_into` gives alone.
+    """
+    terms = kernels.plant_terms(x, throttle, surfaces[0], surfaces[1], surfaces[2], T, air)
+    qbar, mach, thrust, cx, cy, cz, ca, sa, cb, sb, cf, sf, ct, st = kernels.plant_dynamics(
+        x, terms, xcg, xd, scales[0], scales[1], scales[2], scales[3]
     )
     gamma, lam, mu, gdot, ldot_cg, mudot, cg, sg, cl, sl, cm, sm = wind_axis_angles_trig(
         x, xd, ca, sa, cb, sb, cf, sf, ct, st
@@ -56,28 +75,16 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
     alpha = x[1]
     beta = x[2]
     qs = qbar * kernels.S_FT2
-    mass = kernels.MASS_SLUG * scales[2]
-    lift, drag, side, load = kernels.wind_axis_forces(qbar, thrust, cx, cy, cz, ca, sa, cb, sb, mass)
     obs[OBS.speed_fps] = vt
     obs[OBS.alpha_rad] = alpha
     obs[OBS.beta_rad] = beta
     obs[OBS.bank_rad] = mu
     obs[OBS.gamma_rad] = gamma
     obs[OBS.heading_rad] = lam
-    obs[OBS.gamma_dot_rps] = gdot
-    obs[OBS.heading_dot_cos_gamma_rps] = ldot_cg
-    obs[OBS.bank_dot_rps] = mudot
-    obs[OBS.alpha_dot_rps] = xd[1]
-    obs[OBS.beta_dot_rps] = xd[2]
+    _scaled_part(obs, x, xd, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca, sa, cb, sb, scales[2])
     obs[OBS.p_rps] = x[6]
     obs[OBS.q_rps] = x[7]
     obs[OBS.r_rps] = x[8]
-    obs[OBS.p_dot_rps2] = xd[6]
-    obs[OBS.q_dot_rps2] = xd[7]
-    obs[OBS.r_dot_rps2] = xd[8]
-    obs[OBS.lift_lbf] = lift
-    obs[OBS.drag_lbf] = drag
-    obs[OBS.side_force_lbf] = side
     obs[OBS.thrust_lbf] = thrust
     obs[OBS.qbar_area_lbf] = qs
     obs[OBS.lift_slope_per_rad] = kernels.lift_curve_slope(vt, alpha, beta, x[7], surfaces[0], T)
@@ -86,7 +93,6 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
     obs[OBS.elevator_deg] = surfaces[0]
     obs[OBS.aileron_deg] = surfaces[1]
     obs[OBS.rudder_deg] = surfaces[2]
-    obs[OBS.load_factor_g] = load
     obs[OBS.cos_gamma] = cg
     obs[OBS.sin_gamma] = sg
     obs[OBS.cos_bank] = cm
@@ -122,7 +128,37 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
     obs[OBS.target_speed_along_los_fps] = (vtn * dn + vte * de + vtd * dd) / rng if rng > 0.0 else 0.0
     c = xr / rng if rng > 0.0 else 1.0
     obs[OBS.los_error_rad] = math.acos(min(1.0, max(-1.0, c)))
-    kernels.moment_control_jacobian(x, surfaces[0], xcg, T, obs, BF)
+    vt_a = terms[0][8]
+    qbar_still = qbar if vt_a == vt else kernels.air_data(vt, x[11])[1]
+    kernels.moment_control_jacobian_qbar(x, surfaces[0], xcg, T, obs, BF, qbar_still)
+    if pair:
+        for i in range(OBS_SIZE):
+            obs2[i] = obs[i]
+        qbar, mach, thrust, cx, cy, cz, ca, sa, cb, sb, cf, sf, ct, st = kernels.plant_dynamics(
+            x, terms, xcg, xd2, scales2[0], scales2[1], scales2[2], scales2[3]
+        )
+        gdot, ldot_cg, mudot = wind_axis_rates(x, xd2, ca, sa, cb, sb, cg, sg, cm, sm)
+        _scaled_part(obs2, x, xd2, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca, sa, cb, sb, scales2[2])
+
+
+@njit(cache=_CACHE, inline="always")
+def _scaled_part(obs, x, xd, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca, sa, cb, sb, mass_scale):
+    """The observation's fields that depend on the aircraft's scales (the derivative and the forces)."""
+    lift, drag, side, load = kernels.wind_axis_forces(
+        qbar, thrust, cx, cy, cz, ca, sa, cb, sb, kernels.MASS_SLUG * mass_scale
+    )
+    obs[OBS.gamma_dot_rps] = gdot
+    obs[OBS.heading_dot_cos_gamma_rps] = ldot_cg
+    obs[OBS.bank_dot_rps] = mudot
+    obs[OBS.alpha_dot_rps] = xd[1]
+    obs[OBS.beta_dot_rps] = xd[2]
+    obs[OBS.p_dot_rps2] = xd[6]
+    obs[OBS.q_dot_rps2] = xd[7]
+    obs[OBS.r_dot_rps2] = xd[8]
+    obs[OBS.lift_lbf] = lift
+    obs[OBS.drag_lbf] = drag
+    obs[OBS.side_force_lbf] = side
+    obs[OBS.load_factor_g] = load
 
 
 @njit(cache=_CACHE, inline="always")
