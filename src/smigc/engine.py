@@ -183,8 +183,9 @@ last P_LATENCY_STEPS + 1 observations (OBS_SIZE each) for sensor latency."""
 
 
 def loop_state_size(latency_steps: int) -> int:
-    """Length of the loop-state vector ``C`` for a latency of ``latency_steps`` steps."""
-    return C_RING + (latency_steps + 1) * OBS_SIZE
+    """Length of the loop-state vector ``C`` for a latency of ``latency_steps`` steps (no ring
+    without latency: the law then sees the observation itself)."""
+    return C_RING + (latency_steps + 1) * OBS_SIZE if latency_steps > 0 else C_RING
 
 
 POSITION_LIMITS = POSITION_LIMIT_DEG
@@ -296,11 +297,22 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     equals the previous stage's (every stage of a straight flight, the two midpoint stages
     of a steady turn) reuses its cosine and sine.
     """
+    vh, vv = _target_speeds(P)
+    _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv)
+
+
+@njit(cache=_CACHE, inline="always")
+def _target_speeds(P):
+    """The target's horizontal and vertical speeds V cos(gamma), V sin(gamma) (ft/s)."""
+    return P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA]), P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA])
+
+
+@njit(cache=_CACHE)
+def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv):
+    """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s)."""
     tmp = work[4]
     n = S.shape[0]
     active = t + 0.5 * dt >= P[P_TGT_START]
-    vh = P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA])
-    vv = P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA])
     actuators = P[P_ACTUATORS] > 0.5
     kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
     heading, c_head, s_head = math.nan, 0.0, 0.0
@@ -336,9 +348,8 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
 
 @njit(cache=_CACHE)
 def _state_status(S, P):
-    for i in range(S.shape[0]):
-        if not math.isfinite(S[i]):
-            return STATUS_NONFINITE
+    if not _all_finite(S):
+        return STATUS_NONFINITE
     if S[1] > P[P_ALPHA_MAX] or S[1] < P[P_ALPHA_MIN]:
         return STATUS_ALPHA
     if abs(S[2]) > P[P_BETA_MAX]:
@@ -347,7 +358,7 @@ def _state_status(S, P):
         return STATUS_SPEED
     if S[11] < 0.0:
         return STATUS_GROUND
-    if abs(math.cos(S[4])) < 1e-6:
+    if abs(S[4]) > 1.5 and abs(math.cos(S[4])) < 1e-6:  # |cos| >= 0.07 below 1.5 rad
         return STATUS_PITCH
     return STATUS_RUNNING
 
@@ -426,7 +437,7 @@ def _closest_approach(S, xd, truth, dt):
 
 
 @njit(cache=_CACHE, inline="always")
-def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air):
+def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv):
     """The truth (for stops, metrics and RK4's first stage) and what the law observes.
 
     The truth is the flown aircraft (the model perturbed by P's scales) at the true state;
@@ -450,8 +461,8 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
             surfaces,
             C[C_THROTTLE],
             S[S_TGT:],
-            P[P_TGT_SPEED],
-            P[P_TGT_GAMMA],
+            vh,
+            vv,
             P[P_XCG],
             T,
             xd_obs if sensed == 1 else xd_truth,
@@ -560,18 +571,21 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
     # RK4's first stage reuses the truth's derivative of the flown aircraft at the step
     # start (the surfaces do not jump there when the actuators are on).
     first_stage = xd_truth if actuators else np.empty(0)
+    vh, vv = _target_speeds(P)
+    air_on = AP.shape[0] > 1  # still air: the disturbance stays zero and the block never runs
+    air_phase, sample_phase = k0 % air_every, k0 % sample
     k_end = min(k1, n_steps + 1)
     for k in range(k0, k_end):
         t = k * dt
         status = _state_status(S, P)
         observed = status == STATUS_RUNNING
         if observed:
-            if k % air_every == 0:
+            if air_on and air_phase == 0:
                 air_fn(AP, AS, k // air_every, t, S[11], S[0], C[C_DISTANCE], air)
                 kernels.gust_angles(S, air)
-            status = _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air)
+            status = _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv)
         seen = _delayed(C, obs, k, latency)
-        if status == STATUS_RUNNING and k % sample == 0:
+        if status == STATUS_RUNNING and sample_phase == 0:
             status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)
             if status == STATUS_RUNNING:
                 rk = P[P_RD : P_DVMAX + 1]
@@ -593,7 +607,9 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
             _record(hist[k], t, S, truth, xd_truth, surf_cmd, throttle, diag, air)
         if k < n_steps:
             C[C_DISTANCE] += S[0] * dt
-            rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, first_stage, air)
+            _rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, first_stage, air, vh, vv)
+        air_phase = 0 if air_phase + 1 == air_every else air_phase + 1
+        sample_phase = 0 if sample_phase + 1 == sample else sample_phase + 1
     if k_end == n_steps + 1:
         M[M_STATUS] = STATUS_COMPLETED
         return STATUS_COMPLETED

@@ -46,17 +46,19 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
         steady wind ``air[0:3]`` (NED ft/s) makes the target's velocity relative to the air
         mass. ``xd`` keeps the air-relative position rates.
     """
-    observe_pair_into(
-        x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, obs, scales, air, xd, obs, scales, False
-    )
+    vh = target_speed * math.cos(target_gamma)
+    vv = target_speed * math.sin(target_gamma)
+    observe_pair_into(x, surfaces, throttle, target, vh, vv, xcg, T, xd, obs, scales, air, xd, obs, scales, False)
 
 
 @njit(cache=_CACHE, inline="always")
 def observe_pair_into(
-    x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, obs, scales, air, xd2, obs2, scales2, pair
+    x, surfaces, throttle, target, target_vh, target_vv, xcg, T, xd, obs, scales, air, xd2, obs2, scales2, pair
 ):
     """:func:`observe_into` for the aircraft of ``scales`` into ``xd``, ``obs`` and, when
     ``pair``, also for the aircraft of ``scales2`` at the same state into ``xd2``, ``obs2``.
+    The target's speed comes as its horizontal and vertical components ``target_vh`` =
+    V cos(gamma), ``target_vv`` = V sin(gamma) (ft/s), constant over a run.
 
     The two observations differ only where the scales enter (the state derivative, its
     wind-axis rates, the forces and the load factor), so the second costs one evaluation of
@@ -107,10 +109,9 @@ def observe_pair_into(
     dd = -(target[2] - x[11])
     rng = math.sqrt(dn * dn + de * de + dd * dd)
     xr, yr, zr = to_velocity_axes(cg, sg, cl, sl, dn, de, dd)
-    ctg = math.cos(target_gamma)
-    vtn = target_speed * ctg * math.cos(target[3]) - air[0]
-    vte = target_speed * ctg * math.sin(target[3]) - air[1]
-    vtd = -target_speed * math.sin(target_gamma) - air[2]
+    vtn = target_vh * math.cos(target[3]) - air[0]
+    vte = target_vh * math.sin(target[3]) - air[1]
+    vtd = -target_vv - air[2]
     obs[OBS.wind_n_fps] = air[0]
     obs[OBS.wind_e_fps] = air[1]
     obs[OBS.wind_d_fps] = air[2]
