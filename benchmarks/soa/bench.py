@@ -20,12 +20,38 @@ import common  # noqa: E402
 import lanes  # noqa: E402
 import vmath  # noqa: E402
 
-N = 1024          # engagements per timed pass (= N/L blocks)
-REPS = 200        # passes per timing sample
-ROUNDS = 7        # interleaved rounds; best is kept
-NAMES = ["vtdot", "alphadot", "betadot", "phidot", "thetadot", "psidot", "pdot", "qdot", "rdot",
-         "ndot", "edot", "hdot", "powdot", "qbar", "mach", "thrust", "cx", "cy", "cz",
-         "ca", "sa", "cb", "sb", "cphi", "sphi", "cth", "sth"]
+N = 1024  # engagements per timed pass (= N/L blocks)
+REPS = 200  # passes per timing sample
+ROUNDS = 7  # interleaved rounds; best is kept
+NAMES = [
+    "vtdot",
+    "alphadot",
+    "betadot",
+    "phidot",
+    "thetadot",
+    "psidot",
+    "pdot",
+    "qdot",
+    "rdot",
+    "ndot",
+    "edot",
+    "hdot",
+    "powdot",
+    "qbar",
+    "mach",
+    "thrust",
+    "cx",
+    "cy",
+    "cz",
+    "ca",
+    "sa",
+    "cb",
+    "sb",
+    "cphi",
+    "sphi",
+    "cth",
+    "sth",
+]
 
 
 def to_blocks(a, L, fl):
@@ -49,6 +75,7 @@ def make_driver(kern):
         for _ in range(reps):
             for b in range(Xb.shape[0]):
                 kern(Xb[b], Ub[b], PPb[b], AIRb[b], T, XDb[b], AUXb[b])
+
     return drive
 
 
@@ -112,20 +139,25 @@ def accuracy():
     rows = []
     for name, lo, hi in [("alpha/beta", -1.0, 1.0), ("phi/theta", -math.pi, math.pi), ("psi", -100.0, 100.0)]:
         x = rng.uniform(lo, hi, 2_000_000)
-        a = np.empty((2, x.size)); b = np.empty((2, x.size))
-        _sc_lib(x, a); _sc_v(x, b)
+        a = np.empty((2, x.size))
+        b = np.empty((2, x.size))
+        _sc_lib(x, a)
+        _sc_v(x, b)
         rows.append((f"sin {name} [{lo:g},{hi:g}]", ulp_err(b[0], a[0]), np.mean(b[0] != a[0])))
         rows.append((f"cos {name} [{lo:g},{hi:g}]", ulp_err(b[1], a[1]), np.mean(b[1] != a[1])))
     # near multiples of pi/2 (worst case for the reduction)
     k = rng.integers(-63, 64, 200_000)
     x = k * (math.pi / 2) + rng.uniform(-1e-6, 1e-6, k.size)
-    a = np.empty((2, x.size)); b = np.empty((2, x.size))
-    _sc_lib(x, a); _sc_v(x, b)
+    a = np.empty((2, x.size))
+    b = np.empty((2, x.size))
+    _sc_lib(x, a)
+    _sc_v(x, b)
     rows.append(("sin near k*pi/2, |k|<64", ulp_err(b[0], a[0]), np.mean(b[0] != a[0])))
     rows.append(("cos near k*pi/2, |k|<64", ulp_err(b[1], a[1]), np.mean(b[1] != a[1])))
     for lo, hi in [(0.8, 1.0), (0.6, 1.05)]:
         t = rng.uniform(lo, hi, 2_000_000)
-        o = np.empty((2, t.size)); _pw(t, o)
+        o = np.empty((2, t.size))
+        _pw(t, o)
         rows.append((f"tfac**4.14 [{lo},{hi}]", ulp_err(o[1], o[0]), np.mean(o[1] != o[0])))
     return rows
 
@@ -134,28 +166,35 @@ def main():
     print(f"start {time.strftime('%H:%M:%S')} load average {os.getloadavg()}")
     X, U, PP, AIR, T = common.lane_data(N)
     # reference: the scalar kernel
-    XD = np.zeros((N, 13)); AUX = np.zeros((N, 14))
+    XD = np.zeros((N, 13))
+    AUX = np.zeros((N, 14))
     drive_scalar(X, U, PP, AIR, T, XD, AUX, 1)
     ref = np.hstack([XD, AUX])
     variants = {}
     for var in ("libm", "vmath"):
         for L in (1, 8, 16):
-            for fl in ((True,) if L == 1 else (True, False)):
-                variants[f"{var} L={L} {'(field,lane)' if fl else '(lane,field)'}"] = build(var, L, fl, X, U, PP, AIR, T)
+            for fl in (True,) if L == 1 else (True, False):
+                variants[f"{var} L={L} {'(field,lane)' if fl else '(lane,field)'}"] = build(
+                    var, L, fl, X, U, PP, AIR, T
+                )
 
     print("\n## asm of the lane kernel (function body only)")
     for k, v in variants.items():
         st = common.asm_stats(v["asm"])
-        print(f"{k:28s} instr {st['instructions']:5d} zmm {st['zmm']:5d} ymm {st['ymm']:4d} gathers {st['gathers']:3d} "
-              f"packed-pd {st['packed_pd_arith']:4d} scalar-sd {st['scalar_sd_arith']:4d} calls {sum(st['calls'].values())}")
+        print(
+            f"{k:28s} instr {st['instructions']:5d} zmm {st['zmm']:5d} ymm {st['ymm']:4d} gathers {st['gathers']:3d} "
+            f"packed-pd {st['packed_pd_arith']:4d} scalar-sd {st['scalar_sd_arith']:4d} calls {sum(st['calls'].values())}"
+        )
 
     print("\n## agreement with the scalar xdot_scaled (max relative difference per output; fraction not bit-equal)")
     for k, v in variants.items():
         out = outputs(v)
         r = relerr(out, ref)
         worst = np.argsort(r.max(axis=0))[::-1][:4]
-        print(f"{k:28s} max rel {r.max():.2e}  not-bit-equal {np.mean(out != ref):.4f}  worst: "
-              + ", ".join(f"{NAMES[j]} {r[:, j].max():.1e}" for j in worst))
+        print(
+            f"{k:28s} max rel {r.max():.2e}  not-bit-equal {np.mean(out != ref):.4f}  worst: "
+            + ", ".join(f"{NAMES[j]} {r[:, j].max():.1e}" for j in worst)
+        )
 
     print("\n## determinism")
     # (a) a lane's result vs its position: permute the engagements, re-run, compare per engagement
@@ -167,19 +206,26 @@ def main():
         vp["drive"](*vp["B"], T, vp["XDb"], vp["AUXb"], 1)
         print(f"{k}: permuted lanes bit-equal per engagement: {np.array_equal(outputs(vp), base[perm])}")
     for var in ("vmath", "libm"):
-        a = outputs(variants[f"{var} L=8 (field,lane)"]); b = outputs(variants[f"{var} L=16 (field,lane)"])
+        a = outputs(variants[f"{var} L=8 (field,lane)"])
+        b = outputs(variants[f"{var} L=16 (field,lane)"])
         c = outputs(variants[f"{var} L=8 (lane,field)"])
-        print(f"{var}: L=8 vs L=16 bit-equal {np.array_equal(a, b)}; (field,lane) vs (lane,field) bit-equal {np.array_equal(a, c)}")
+        print(
+            f"{var}: L=8 vs L=16 bit-equal {np.array_equal(a, b)}; (field,lane) vs (lane,field) bit-equal {np.array_equal(a, c)}"
+        )
     # (b) vector body vs scalar code of the same body: L=1 is not vectorised
     sc1 = lanes._make(lanes.make_body(vmath.vsincos, vmath.vpow414), 1, False, True)
     o1 = np.zeros((N, 27))
-    xd1 = np.zeros(13); aux1 = np.zeros(14)
+    xd1 = np.zeros(13)
+    aux1 = np.zeros(14)
     for i in range(N):
         sc1(X[i].copy(), U[i].copy(), PP[i].copy(), AIR[i].copy(), T, xd1, aux1)
-        o1[i, :13] = xd1; o1[i, 13:] = aux1
+        o1[i, :13] = xd1
+        o1[i, 13:] = aux1
     st1 = common.asm_stats(sc1.inspect_asm(sc1.signatures[0]).split(".Lfunc_end0")[0])
-    print(f"vmath L=1 (scalar code: zmm {st1['zmm']}, packed-pd {st1['packed_pd_arith']}) vs vmath L=8 vector: "
-          f"bit-equal {np.array_equal(o1, outputs(variants['vmath L=8 (field,lane)']))}")
+    print(
+        f"vmath L=1 (scalar code: zmm {st1['zmm']}, packed-pd {st1['packed_pd_arith']}) vs vmath L=8 vector: "
+        f"bit-equal {np.array_equal(o1, outputs(variants['vmath L=8 (field,lane)']))}"
+    )
 
     print("\n## vmath accuracy vs glibc (max ulp, fraction not bit-equal)")
     for name, u, f in accuracy():
@@ -189,10 +235,14 @@ def main():
     print(f"load average before timing {os.getloadavg()}")
     best = {"scalar xdot_scaled loop": math.inf, **{k: math.inf for k in variants}}
     for _ in range(ROUNDS):
-        t0 = time.process_time(); drive_scalar(X, U, PP, AIR, T, XD, AUX, REPS); dt = time.process_time() - t0
+        t0 = time.process_time()
+        drive_scalar(X, U, PP, AIR, T, XD, AUX, REPS)
+        dt = time.process_time() - t0
         best["scalar xdot_scaled loop"] = min(best["scalar xdot_scaled loop"], dt)
         for k, v in variants.items():
-            t0 = time.process_time(); v["drive"](*v["B"], T, v["XDb"], v["AUXb"], REPS); dt = time.process_time() - t0
+            t0 = time.process_time()
+            v["drive"](*v["B"], T, v["XDb"], v["AUXb"], REPS)
+            dt = time.process_time() - t0
             best[k] = min(best[k], dt)
     s0 = best["scalar xdot_scaled loop"]
     for k, t in best.items():

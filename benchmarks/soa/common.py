@@ -19,15 +19,15 @@ def lane_data(n, seed=1, gust=True):
     x0 = np.array(p.state[:13], dtype=np.float64)
     surf = np.array(p.state[13:16], dtype=np.float64)
     X = np.tile(x0, (n, 1))
-    X[:, 0] = x0[0] * rng.uniform(0.6, 1.6, n)          # VT 300..800 ft/s
-    X[:, 1] = rng.uniform(-0.35, 1.0, n)               # alpha (tables: -10..45 deg, extrapolated beyond)
-    X[:, 2] = rng.uniform(-1.0, 1.0, n) * 0.5           # beta
-    X[:, 3] = rng.uniform(-np.pi, np.pi, n)             # phi
-    X[:, 4] = rng.uniform(-1.4, 1.4, n)                 # theta (away from +-90 deg)
-    X[:, 5] = rng.uniform(-100.0, 100.0, n)             # psi
-    X[:, 6:9] = rng.uniform(-1.0, 1.0, (n, 3))          # p q r
-    X[:, 11] = rng.uniform(0.0, 28000.0, n)             # altitude: tfac in [0.8, 1.0]
-    X[:, 12] = rng.uniform(0.0, 100.0, n)               # power
+    X[:, 0] = x0[0] * rng.uniform(0.6, 1.6, n)  # VT 300..800 ft/s
+    X[:, 1] = rng.uniform(-0.35, 1.0, n)  # alpha (tables: -10..45 deg, extrapolated beyond)
+    X[:, 2] = rng.uniform(-1.0, 1.0, n) * 0.5  # beta
+    X[:, 3] = rng.uniform(-np.pi, np.pi, n)  # phi
+    X[:, 4] = rng.uniform(-1.4, 1.4, n)  # theta (away from +-90 deg)
+    X[:, 5] = rng.uniform(-100.0, 100.0, n)  # psi
+    X[:, 6:9] = rng.uniform(-1.0, 1.0, (n, 3))  # p q r
+    X[:, 11] = rng.uniform(0.0, 28000.0, n)  # altitude: tfac in [0.8, 1.0]
+    X[:, 12] = rng.uniform(0.0, 100.0, n)  # power
     U = np.empty((n, 4))
     U[:, 0] = rng.uniform(0.0, 1.0, n)
     U[:, 1] = surf[0] + rng.uniform(-20.0, 20.0, n)
@@ -36,7 +36,7 @@ def lane_data(n, seed=1, gust=True):
     PP = np.empty((n, 5))
     PP[:, 0] = p.params[E.P_XCG]
     PP[:, 1:5] = 1.0
-    PP[n // 2:, 1:5] = rng.uniform(0.9, 1.1, (n - n // 2, 4))  # half the lanes with model error
+    PP[n // 2 :, 1:5] = rng.uniform(0.9, 1.1, (n - n // 2, 4))  # half the lanes with model error
     AIR = np.zeros((n, 12))
     if gust:
         AIR[::2, 6:9] = rng.normal(0.0, 0.02, (len(range(0, n, 2)), 3))

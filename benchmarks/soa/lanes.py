@@ -14,8 +14,6 @@ kernel's 14 returned values), each for L lanes; layout "fl" (field, lane) or "lf
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
 from smigc.f16 import kernels as K
@@ -57,9 +55,35 @@ def make_body(sincos, pow414, sqrt=None):
         from vmath import vsqrt as sqrt
 
     @njit(fastmath=FASTMATH, inline="always", error_model="numpy")
-    def body(vt, alpha, beta, phi, theta, psi, p, q, r, alt, power,
-             throttle, el, ail, rdr, xcg, aero_scale, control_scale, mass_scale, inertia_scale,
-             a6, a7, a8, a9, a10, a11, T):
+    def body(
+        vt,
+        alpha,
+        beta,
+        phi,
+        theta,
+        psi,
+        p,
+        q,
+        r,
+        alt,
+        power,
+        throttle,
+        el,
+        ail,
+        rdr,
+        xcg,
+        aero_scale,
+        control_scale,
+        mass_scale,
+        inertia_scale,
+        a6,
+        a7,
+        a8,
+        a9,
+        a10,
+        a11,
+        T,
+    ):
         sbta, cbta = sincos(beta)
         salp, calp = sincos(alpha)
         uu = vt * calp * cbta
@@ -130,8 +154,35 @@ def make_body(sincos, pow414, sqrt=None):
         d9 = uu * s1 + vv * s3 + ww * s6
         d10 = uu * s2 + vv * s4 + ww * s7
         d11 = uu * sth - vv * s5 - ww * s8
-        return (vtdot, d1, d2, d3, d4, d5, d6, d7, d8, d9, d10, d11, pdot,
-                qbar, mach, t, cxt, cyt, czt, calp, salp, cbta, sbta, cph, sph, cth, sth)
+        return (
+            vtdot,
+            d1,
+            d2,
+            d3,
+            d4,
+            d5,
+            d6,
+            d7,
+            d8,
+            d9,
+            d10,
+            d11,
+            pdot,
+            qbar,
+            mach,
+            t,
+            cxt,
+            cyt,
+            czt,
+            calp,
+            salp,
+            cbta,
+            sbta,
+            cph,
+            sph,
+            cth,
+            sth,
+        )
 
     return body
 
@@ -144,33 +195,75 @@ def _make(body, L, NRT, fl):
     that the rows of XD/AUX do not overlap (with 2-D arrays the row stride is a run-time
     value and the vectoriser needs run-time overlap checks, which it refuses here)."""
     if fl:
+
         def ix(nf, f, l):
             return f * L + l
     else:
+
         def ix(nf, f, l):
             return l * nf + f
+
     ix = njit(inline="always")(ix)
 
     @njit(fastmath=FASTMATH, error_model="numpy", _nrt=NRT)
     def kernel(X, U, PP, AIR, T, XD, AUX):
         for l in range(L):
-            o = body(X[ix(13, 0, l)], X[ix(13, 1, l)], X[ix(13, 2, l)], X[ix(13, 3, l)], X[ix(13, 4, l)],
-                     X[ix(13, 5, l)], X[ix(13, 6, l)], X[ix(13, 7, l)], X[ix(13, 8, l)],
-                     X[ix(13, 11, l)], X[ix(13, 12, l)],
-                     U[ix(4, 0, l)], U[ix(4, 1, l)], U[ix(4, 2, l)], U[ix(4, 3, l)],
-                     PP[ix(5, 0, l)], PP[ix(5, 1, l)], PP[ix(5, 2, l)], PP[ix(5, 3, l)], PP[ix(5, 4, l)],
-                     AIR[ix(12, 6, l)], AIR[ix(12, 7, l)], AIR[ix(12, 8, l)], AIR[ix(12, 9, l)],
-                     AIR[ix(12, 10, l)], AIR[ix(12, 11, l)], T)
-            XD[ix(13, 0, l)] = o[0]; XD[ix(13, 1, l)] = o[1]; XD[ix(13, 2, l)] = o[2]
-            XD[ix(13, 3, l)] = o[3]; XD[ix(13, 4, l)] = o[4]; XD[ix(13, 5, l)] = o[5]
-            XD[ix(13, 6, l)] = o[6]; XD[ix(13, 7, l)] = o[7]; XD[ix(13, 8, l)] = o[8]
-            XD[ix(13, 9, l)] = o[9]; XD[ix(13, 10, l)] = o[10]; XD[ix(13, 11, l)] = o[11]
+            o = body(
+                X[ix(13, 0, l)],
+                X[ix(13, 1, l)],
+                X[ix(13, 2, l)],
+                X[ix(13, 3, l)],
+                X[ix(13, 4, l)],
+                X[ix(13, 5, l)],
+                X[ix(13, 6, l)],
+                X[ix(13, 7, l)],
+                X[ix(13, 8, l)],
+                X[ix(13, 11, l)],
+                X[ix(13, 12, l)],
+                U[ix(4, 0, l)],
+                U[ix(4, 1, l)],
+                U[ix(4, 2, l)],
+                U[ix(4, 3, l)],
+                PP[ix(5, 0, l)],
+                PP[ix(5, 1, l)],
+                PP[ix(5, 2, l)],
+                PP[ix(5, 3, l)],
+                PP[ix(5, 4, l)],
+                AIR[ix(12, 6, l)],
+                AIR[ix(12, 7, l)],
+                AIR[ix(12, 8, l)],
+                AIR[ix(12, 9, l)],
+                AIR[ix(12, 10, l)],
+                AIR[ix(12, 11, l)],
+                T,
+            )
+            XD[ix(13, 0, l)] = o[0]
+            XD[ix(13, 1, l)] = o[1]
+            XD[ix(13, 2, l)] = o[2]
+            XD[ix(13, 3, l)] = o[3]
+            XD[ix(13, 4, l)] = o[4]
+            XD[ix(13, 5, l)] = o[5]
+            XD[ix(13, 6, l)] = o[6]
+            XD[ix(13, 7, l)] = o[7]
+            XD[ix(13, 8, l)] = o[8]
+            XD[ix(13, 9, l)] = o[9]
+            XD[ix(13, 10, l)] = o[10]
+            XD[ix(13, 11, l)] = o[11]
             XD[ix(13, 12, l)] = o[12]
-            AUX[ix(14, 0, l)] = o[13]; AUX[ix(14, 1, l)] = o[14]; AUX[ix(14, 2, l)] = o[15]
-            AUX[ix(14, 3, l)] = o[16]; AUX[ix(14, 4, l)] = o[17]; AUX[ix(14, 5, l)] = o[18]
-            AUX[ix(14, 6, l)] = o[19]; AUX[ix(14, 7, l)] = o[20]; AUX[ix(14, 8, l)] = o[21]
-            AUX[ix(14, 9, l)] = o[22]; AUX[ix(14, 10, l)] = o[23]; AUX[ix(14, 11, l)] = o[24]
-            AUX[ix(14, 12, l)] = o[25]; AUX[ix(14, 13, l)] = o[26]
+            AUX[ix(14, 0, l)] = o[13]
+            AUX[ix(14, 1, l)] = o[14]
+            AUX[ix(14, 2, l)] = o[15]
+            AUX[ix(14, 3, l)] = o[16]
+            AUX[ix(14, 4, l)] = o[17]
+            AUX[ix(14, 5, l)] = o[18]
+            AUX[ix(14, 6, l)] = o[19]
+            AUX[ix(14, 7, l)] = o[20]
+            AUX[ix(14, 8, l)] = o[21]
+            AUX[ix(14, 9, l)] = o[22]
+            AUX[ix(14, 10, l)] = o[23]
+            AUX[ix(14, 11, l)] = o[24]
+            AUX[ix(14, 12, l)] = o[25]
+            AUX[ix(14, 13, l)] = o[26]
 
     return kernel
 
@@ -189,8 +282,20 @@ def make_lf(body, L, NRT=False):
 def scalar_loop(X, U, PP, AIR, T, XD, AUX):
     """Reference: the project's scalar kernel once per lane, (lane, field) arrays."""
     for l in range(X.shape[0]):
-        o = K.xdot_scaled(X[l], U[l, 0], U[l, 1], U[l, 2], U[l, 3], PP[l, 0], T, XD[l],
-                          PP[l, 1], PP[l, 2], PP[l, 3], PP[l, 4], AIR[l])
-        AUX[l, 0] = o[0]; AUX[l, 1] = o[1]; AUX[l, 2] = o[2]; AUX[l, 3] = o[3]; AUX[l, 4] = o[4]
-        AUX[l, 5] = o[5]; AUX[l, 6] = o[6]; AUX[l, 7] = o[7]; AUX[l, 8] = o[8]; AUX[l, 9] = o[9]
-        AUX[l, 10] = o[10]; AUX[l, 11] = o[11]; AUX[l, 12] = o[12]; AUX[l, 13] = o[13]
+        o = K.xdot_scaled(
+            X[l], U[l, 0], U[l, 1], U[l, 2], U[l, 3], PP[l, 0], T, XD[l], PP[l, 1], PP[l, 2], PP[l, 3], PP[l, 4], AIR[l]
+        )
+        AUX[l, 0] = o[0]
+        AUX[l, 1] = o[1]
+        AUX[l, 2] = o[2]
+        AUX[l, 3] = o[3]
+        AUX[l, 4] = o[4]
+        AUX[l, 5] = o[5]
+        AUX[l, 6] = o[6]
+        AUX[l, 7] = o[7]
+        AUX[l, 8] = o[8]
+        AUX[l, 9] = o[9]
+        AUX[l, 10] = o[10]
+        AUX[l, 11] = o[11]
+        AUX[l, 12] = o[12]
+        AUX[l, 13] = o[13]
