@@ -13,7 +13,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.core.errors import TypingError
+from numba.extending import intrinsic
 
 from smigc.f16 import kernels
 from smigc.frames import to_velocity_axes, wind_axis_angles_trig, wind_axis_rates
@@ -130,7 +134,7 @@ def observe_pair_into(
     c = xr / rng if rng > 0.0 else 1.0
     obs[OBS.los_error_rad] = math.acos(min(1.0, max(-1.0, c)))
     vt_a = terms[0][8]
-    qbar_still = qbar if vt_a == vt else kernels.air_data(vt, x[11])[1]
+    qbar_still = qbar if vt_a == vt else qbar * ((vt / vt_a) * (vt / vt_a))  # B_f: still-air q
     kernels.moment_control_jacobian_qbar(x, surfaces[0], xcg, T, obs, BF, qbar_still)
     if pair:
         for i in range(OBS_SIZE):
@@ -160,6 +164,25 @@ def _scaled_part(obs, x, xd, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca,
     obs[OBS.drag_lbf] = drag
     obs[OBS.side_force_lbf] = side
     obs[OBS.load_factor_g] = load
+
+
+@intrinsic
+def stack_buffer(typingctx, n):
+    """A buffer of ``n`` float64 (a constant) on the calling function's stack, as a pointer.
+
+    ``numba.carray(stack_buffer(54), (6, 3, 3))`` is a scratch array without the heap
+    allocation (about 30 ns) that ``np.empty`` costs at every law step. It lives until the
+    function that called ``stack_buffer`` returns: never keep it in the law's state or
+    return it. Its contents start undefined, as ``np.empty``'s.
+    """
+    if not isinstance(n, types.IntegerLiteral) or n.literal_value < 1:
+        raise TypingError("stack_buffer(n): n must be a constant positive integer")
+    size = n.literal_value
+
+    def codegen(context, builder, signature, args):
+        return cgutils.alloca_once(builder, ir.DoubleType(), size=ir.Constant(ir.IntType(64), size))
+
+    return types.CPointer(types.float64)(n), codegen
 
 
 @njit(cache=_CACHE, inline="always")

@@ -11,12 +11,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 from pydantic import Field, model_validator
 
 from smigc import status as st
 from smigc.f16 import kernels
-from smigc.laws.context import control_jacobian, solve3, stability_to_rates_trig, wrap_angle
+from smigc.laws.context import control_jacobian, solve3, stability_to_rates_trig, stack_buffer, wrap_angle
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
 
@@ -94,7 +94,7 @@ def ppg_di_step(obs, params, state, tables, cmd_deg, diag):
     diag[0] = alpha_c * DEG_PER_RAD
     diag[1] = mu_c * DEG_PER_RAD
 
-    scratch = np.empty((3, 3, 3))
+    scratch = carray(stack_buffer(27), (3, 3, 3))
     Bs = scratch[0]
     stability_to_rates_trig(obs[OBS.cos_alpha], obs[OBS.sin_alpha], obs[OBS.cos_beta], obs[OBS.sin_beta], Bs)
     p, q, r = obs[OBS.p_rps], obs[OBS.q_rps], obs[OBS.r_rps]

@@ -26,12 +26,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 from pydantic import Field
 
 from smigc import status as st
 from smigc.f16 import kernels
-from smigc.laws.context import solve3
+from smigc.laws.context import solve3, stack_buffer
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
 from smigc.laws.smigc import STEP_BOUND, ZETA, equivalent_control
@@ -214,7 +214,7 @@ def smigc_ep_step(obs, params, state, tables, cmd_deg, diag):
     if p_sat:
         p_c = math.copysign(p_max, p_c)
 
-    scratch = np.empty((6, 3, 3))
+    scratch = carray(stack_buffer(54), (6, 3, 3))
     Gs = scratch[0]
     sigma = scratch[5, 0]
     gdot = scratch[5, 1]

@@ -20,12 +20,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 from pydantic import Field
 
 from smigc import status as st
 from smigc.f16.actuators import BANDWIDTH_RPS, POSITION_LIMIT_DEG, RATE_LIMIT_DPS
-from smigc.laws.context import solve3
+from smigc.laws.context import solve3, stack_buffer
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
 from smigc.laws.smigc import MIN_COS_LOS, ZETA, sliding_and_inversion
@@ -163,12 +163,12 @@ def smigc_sta_step(obs, params, state, tables, cmd_deg, diag):
     omega_n, k1, k2, zeta, floor = params[0], params[1], params[2], params[3], params[4]
     full_jacobian, implicit, anti_windup, horizon, band = params[5], params[6], params[7], params[8], params[9]
     h = obs[OBS.step_s]
-    scratch = np.empty((6, 3, 3))
+    scratch = carray(stack_buffer(54), (6, 3, 3))
     sigma, rhs = scratch[5, 0], scratch[5, 2]
     if sliding_and_inversion(obs, omega_n, zeta, floor, full_jacobian, state, scratch):
         for i in range(3):
             state[4 + i] = 0.0
-    v_next = np.empty(3)
+    v_next = carray(stack_buffer(3), 3)
     for i in range(3):
         u, v_next[i] = sta_update(sigma[i] / state[i], state[4 + i], h, max(h, horizon), k1, k2, implicit)
         rhs[i] += state[i] * u  # sigma_i-dot = sigma_i,max u_i
