@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from numba import njit
+from numba import carray, njit
 
 from smigc import status as st
-from smigc.laws.context import control_jacobian, matmul3, solve3, stability_to_rates_trig
+from smigc.laws.context import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
 from smigc.laws.interface import Law
 from smigc.laws.observation import OBS
 from smigc.laws.smigc import MIN_COS_LOS, SMIGC
@@ -132,7 +131,7 @@ def smigc_step(obs, params, state, tables, cmd_deg, diag):
     if obs[OBS.los_x_ft] < MIN_COS_LOS * obs[OBS.range_ft]:
         return st.TARGET_ABEAM
     omega_n, k, zeta, floor, full_jacobian = params[0], params[1], params[2], params[3], params[4]
-    scratch = np.empty((6, 3, 3))
+    scratch = carray(stack_buffer(54), (6, 3, 3))
     sigma, rhs = scratch[5, 0], scratch[5, 2]
     sliding_and_inversion(obs, omega_n, zeta, floor, full_jacobian, state, scratch)
     for i in range(3):
