@@ -6,8 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 from pydantic import ValidationError
 
+from smigc import rng
 from smigc.air import (
     AIR_OUT_SIZE,
     GustConfig,
@@ -21,7 +23,7 @@ from smigc.air import (
 )
 from smigc.air import kernels as ak
 from smigc.air.discretise import discretise
-from smigc.rng import noise_normal
+from smigc.rng import noise_normal, normal_draw
 
 FT = 0.3048
 STEP_S = 0.01
@@ -69,23 +71,49 @@ def test_turbulence_stream_is_not_the_sensor_stream():
     assert float(turbulence_seed(5)) == turbulence_seed(5)
     params = turbulence(seed=0)
     assert params[ak.P_TURB_SEED] == turbulence_seed(0)
-    assert ak.normal_pair(turbulence_seed(0), 4, 0)[0] != noise_normal(0, 4, 0)
+    assert normal_draw(turbulence_seed(0), 4, 0) != noise_normal(0, 4, 0)
 
 
-def test_normal_pair_is_standard_normal_and_counter_based():
-    """Pairs are N(0, 1), uncorrelated, Gaussian in their tails, and a function of the key only."""
+def test_normal_draw_is_standard_normal_and_counter_based():
+    """Ziggurat draws are N(0, 1), uncorrelated across channels, Gaussian in their tails (the
+    ziggurat's tail method and wedges included), and a function of the key only."""
     from scipy.stats import kstest
 
-    assert ak.normal_pair(99, 17, 5) == ak.normal_pair(99, 17, 5)
-    assert ak.normal_pair(99, 17, 5) != ak.normal_pair(99, 17, 6) != ak.normal_pair(99, 18, 5)
-    draws = np.array([ak.normal_pair(1, k, 2) for k in range(40000)])
-    assert np.abs(draws.mean(axis=0)).max() < 0.02  # 1-sigma 0.005
-    assert draws.std(axis=0) == pytest.approx([1.0, 1.0], abs=0.015)
-    assert abs(np.corrcoef(draws.T)[0, 1]) < 0.02
+    assert normal_draw(99, 17, 5) == normal_draw(99, 17, 5)
+    assert normal_draw(99, 17, 5) != normal_draw(99, 17, 6) != normal_draw(99, 18, 5)
+    draws = _draws_grid(1, 100_000)
+    assert np.abs(draws.mean(axis=0)).max() < 0.015  # 1-sigma 0.0032
+    assert draws.std(axis=0) == pytest.approx([1.0, 1.0], abs=0.01)
+    assert abs(np.corrcoef(draws.T)[0, 1]) < 0.015
     for column in draws.T:
         assert kstest(column, "norm").pvalue > 1e-3
     beyond_3 = np.mean(np.abs(draws) > 3.0)
-    assert beyond_3 == pytest.approx(0.0026998, rel=0.25)  # 2.7e-3 of N(0, 1); 216 expected
+    assert beyond_3 == pytest.approx(0.0026998, rel=0.15)  # 2.7e-3 of N(0, 1); 540 expected
+    beyond_r = np.mean(np.abs(draws) > rng._ZIG_R)  # only the tail method makes these
+    assert beyond_r == pytest.approx(2.0 * norm_sf(rng._ZIG_R), rel=0.5)  # 2.6e-4: 52 expected
+
+
+def test_ziggurat_layers_have_equal_area():
+    """Every strip of the ziggurat has the base strip's area (the construction is closed)."""
+    X, F = rng._ZIG_X, rng._ZIG_F
+    n = rng.ZIGGURAT_LAYERS
+    areas = X[1:n] * (F[2 : n + 1] - F[1:n])  # strip i >= 1: width X[i], height f(X[i+1]) - f(X[i])
+    base = X[0] * F[1]  # rectangle [0, r] plus the tail: v = X[0] f(r)
+    assert np.allclose(areas, base, rtol=1e-9)
+    assert X[n] == 0.0 and np.all(np.diff(X[: n + 1]) < 0.0)
+
+
+@njit(cache=False)
+def _draws_grid(seed, n):
+    out = np.empty((n, 2))
+    for k in range(n):
+        out[k, 0] = rng.normal_draw(seed, k, 2)
+        out[k, 1] = rng.normal_draw(seed, k, 3)
+    return out
+
+
+def norm_sf(x):
+    return 0.5 * math.erfc(x / math.sqrt(2.0))
 
 
 def test_starts_stationary():

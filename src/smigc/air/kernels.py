@@ -57,7 +57,7 @@ from numba import njit
 
 from smigc.air.discretise import MAX_ORDER, _add_congruence, _discretise, _square, cholesky_psd
 from smigc.air.milspec import sigma_length_fps_ft
-from smigc.rng import splitmix64
+from smigc.rng import normal_draw
 
 _CACHE = True
 
@@ -145,7 +145,7 @@ Only draws are written to its first DRAWS_MAX slots (zero beyond the step's draw
 DRAWS_MAX = N_CHAINS * MAX_ORDER
 S_SIZE = S_SCRATCH + DRAWS_MAX + MAX_ORDER
 START_CHANNEL_OFFSET = 32
-"""Step k's draws are the :func:`normal_pair` s at channels 0, 1, ... (two filter states each,
+"""Step k's draws are :func:`smigc.rng.normal_draw` at channels 0, 1, ... (one per filter state,
 across the chains in order u, v, w, p); the stationary start uses channels 32, 33, ... of the
 first step. The seed is not the sensors' (:func:`smigc.air.turbulence_seed`)."""
 
@@ -179,30 +179,6 @@ def chain_orders(model_code: int, angular: bool) -> tuple[int, int, int, int]:
 
 
 # ---- white noise ---------------------------------------------------------------------------------
-@njit(cache=_CACHE, inline="always")
-def normal_pair(seed, step, channel):
-    """Two independent standard normal draws that depend only on (seed, step, channel).
-
-    The key is :func:`smigc.rng.noise_normal`'s (SplitMix64 of the seed, plus 64 step +
-    channel, hashed); the uniforms are the SplitMix64 chain from it, as there; the normals come
-    from Marsaglia's polar method instead of Box-Muller's cosine: a point uniform in the square
-    is kept when inside the unit disc (π/4 of the time, else the chain's next point), and
-    (u, v) sqrt(-2 ln s / s) are two exact N(0, 1) draws. No trigonometry: a pair costs about
-    a third of two ``noise_normal`` calls (benchmarks/bench_air.py).
-    """
-    h = splitmix64(splitmix64(np.uint64(seed)) + np.uint64(step) * np.uint64(64) + np.uint64(channel))
-    for _ in range(64):  # (1 - π/4)^64 ≈ 1e-43: the loop never runs out in practice
-        h = splitmix64(h)
-        u = (h >> np.uint64(11)) * (2.0 / 9007199254740992.0) - 1.0
-        h = splitmix64(h)
-        v = (h >> np.uint64(11)) * (2.0 / 9007199254740992.0) - 1.0
-        s = u * u + v * v
-        if 0.0 < s < 1.0:
-            f = math.sqrt(-2.0 * math.log(s) / s)
-            return u * f, v * f
-    return 0.0, 0.0
-
-
 # ---- steady wind ---------------------------------------------------------------------------------
 @njit(cache=_CACHE)
 def shear_factor(params, altitude_ft):
@@ -326,27 +302,35 @@ def _store_chain(state, chain, n, A, B, c_lin, c_ang, dt, mats, a):
 @njit(cache=_CACHE)
 def filter_matrices(params, chain, airspeed_fps, altitude_ft, A, B, c_lin, c_ang):
     """Continuous forming filter of one chain: see :func:`_filter_matrices`; returns its order."""
-    return _filter_matrices(params, chain, airspeed_fps, altitude_ft, A, B, c_lin, c_ang, np.empty(6))
+    sl = np.empty(6)
+    _sigma_length(params, altitude_ft, sl)
+    return _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl)
 
 
-@njit(cache=_CACHE)
-def _filter_matrices(params, chain, airspeed_fps, altitude_ft, A, B, c_lin, c_ang, sl):
-    """Continuous forming filter of one chain: dx = A x dt + B dW, gusts c_lin·x and c_ang·x.
-
-    Chains: 0 u_g; 1 v_g (and r_g); 2 w_g (and q_g); 3 p_g. The spectra are one-sided in ω
-    (rad/s), ∫_0^∞ Φ dω = σ², so the filter driven by unit white noise has |H(iω)|² = π Φ(ω).
-    Returns the order n (0 for a chain that is off).
-    """
-    model = params[P_TURB_MODEL]
-    angular = params[P_TURB_ANGULAR] != 0.0
-    V = max(airspeed_fps, V_MIN_FPS)
-    b = params[P_WINGSPAN_FT]
+@njit(cache=_CACHE, inline="always")
+def _sigma_length(params, altitude_ft, sl):
+    """σ_u, σ_v, σ_w (ft/s) and L_u, L_v, L_w (ft) into ``sl``: the explicit ones, or
+    MIL-HDBK-1797's at the altitude."""
     if params[P_TURB_INTENSITY] == 0.0:
         for i in range(3):
             sl[i] = params[P_TURB_SIGMA_FPS]
             sl[3 + i] = params[P_TURB_LENGTH_FT]
     else:
-        sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(model), sl)
+        sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
+
+
+@njit(cache=_CACHE)
+def _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl):
+    """Continuous forming filter of one chain: dx = A x dt + B dW, gusts c_lin·x and c_ang·x.
+
+    Chains: 0 u_g; 1 v_g (and r_g); 2 w_g (and q_g); 3 p_g. The spectra are one-sided in ω
+    (rad/s), ∫_0^∞ Φ dω = σ², so the filter driven by unit white noise has |H(iω)|² = π Φ(ω).
+    ``sl`` holds σ and L (:func:`_sigma_length`). Returns the order n (0 for a chain that is off).
+    """
+    model = params[P_TURB_MODEL]
+    angular = params[P_TURB_ANGULAR] != 0.0
+    V = max(airspeed_fps, V_MIN_FPS)
+    b = params[P_WINGSPAN_FT]
     for i in range(MAX_ORDER):
         c_lin[i] = 0.0
         c_ang[i] = 0.0
@@ -399,8 +383,9 @@ def refresh(params, state, airspeed_fps, altitude_ft):
     A = mats[0]
     B, c_lin, c_ang = vecs[0], vecs[1], vecs[2]
     dt = params[P_STEP_S]
+    _sigma_length(params, altitude_ft, sl)
     for chain in range(N_CHAINS):
-        n = _filter_matrices(params, chain, airspeed_fps, altitude_ft, A, B, c_lin, c_ang, sl)
+        n = _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl)
         state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER] = n
         if n > 0:
             _store_chain(state, chain, n, A, B, c_lin, c_ang, dt, mats[1:], a)
@@ -454,14 +439,14 @@ def _stationary_start(params, state, k):
 def _draws(seed, k, channel0, state, out):
     """All the step's standard normal draws, state by state across the chains, two per pair.
 
-    Draw j (chains u, v, w, p in turn, each state in order) is component j % 2 of
-    :func:`normal_pair` at channel ``channel0 + j // 2``. Returns how many were made.
+    Draw j (chains u, v, w, p in turn, each state in order) is
+    :func:`smigc.rng.normal_draw` at channel ``channel0 + j``. Returns how many were made.
     """
     total = 0
     for chain in range(N_CHAINS):
         total += int(state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER])
-    for j in range(0, total, 2):
-        out[j], out[j + 1] = normal_pair(seed, k, channel0 + j // 2)
+    for j in range(total):
+        out[j] = normal_draw(seed, k, channel0 + j)
     return total
 
 
@@ -563,8 +548,8 @@ def _draws_into_state(seed, k, state):
     total = 0
     for chain in range(N_CHAINS):
         total += int(state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER])
-    for j in range(0, total, 2):
-        state[S_SCRATCH + j], state[S_SCRATCH + j + 1] = normal_pair(seed, k, j // 2)
+    for j in range(total):
+        state[S_SCRATCH + j] = normal_draw(seed, k, j)
 
 
 @njit(cache=_CACHE)
