@@ -466,7 +466,7 @@ def build_parser() -> argparse.ArgumentParser:
     outputs_cli.add_output_arguments(p)
     p.set_defaults(func=_cmd_compare)
 
-    p = sub.add_parser("montecarlo", help="fly a dispersed campaign (chunks on local or remote Dask workers)")
+    p = sub.add_parser("montecarlo", help="fly a dispersed campaign (chunks on this machine's cores or Dask workers)")
     p.add_argument("scenario", nargs="?", default="paper", help="preset or TOML file with a [dispersions] table")
     p.add_argument("--n", type=int, default=1000, help="number of engagements (default 1000)")
     p.add_argument("--controller", metavar="LAW", help="override the scenario's " + _LAW_HELP)
@@ -474,7 +474,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controllers", metavar="LAW[,LAW...]", help="fly the same samples with each of these laws")
     p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, help="local Dask worker processes (default: one per core; 0: in-process)")
+    where.add_argument(
+        "--workers",
+        type=int,
+        help="local Dask worker processes (default, and 0: none, this process flies the chunks, one per core)",
+    )
     where.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--chunk-size", type=int, default=100, help="engagements per chunk (default 100)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted campaign in --out")

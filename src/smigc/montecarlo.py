@@ -277,10 +277,11 @@ def execute(
 ) -> dict:
     """Run (or resume) a campaign into ``out`` and aggregate it; returns the summary.
 
-    ``workers=0`` flies the chunks in this process (all cores through numba threads);
-    otherwise a local Dask cluster with ``workers`` processes (default: one per core),
-    or the existing cluster at ``scheduler``. ``report`` (a callable taking one line)
-    hears what a resume found: nothing left to fly, or how many chunks remain.
+    ``workers=None`` (the default) or ``0`` flies the chunks in this process, one chunk per
+    thread and one thread per core (:func:`in_process_threads`); ``workers >= 1`` starts a
+    local Dask cluster with that many processes; ``scheduler`` uses an existing cluster.
+    ``report`` (a callable taking one line) hears what a resume found: nothing left to fly,
+    or how many chunks remain.
 
     Other chunked studies (:mod:`smigc.envelope`) reuse this machinery: ``campaign`` is then
     any object with :class:`Campaign`'s ``n``, ``controllers``, ``chunk_size``, ``n_chunks``,
@@ -312,11 +313,8 @@ def execute(
     start = time.perf_counter()
     spec = campaign.to_json()
     try:
-        if todo and workers == 0 and scheduler is None:
-            for c in todo:
-                _, count = chunk_fn(spec, c, str(out))
-                if bar is not None:
-                    bar.update(count * len(campaign.controllers))
+        if todo and not workers and scheduler is None:
+            _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn)
         elif todo:
             _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers), chunk_fn)
     finally:
@@ -324,6 +322,57 @@ def execute(
             bar.close()
     wall = time.perf_counter() - start
     return finish(campaign, out, wall_time_s=wall)
+
+
+def in_process_threads() -> int:
+    """Chunks flown at once in this process: numba's thread count (``NUMBA_NUM_THREADS``,
+    by default one per core)."""
+    import numba
+
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))
+
+
+def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = None) -> None:
+    """Fly ``todo`` on a pool of threads in this process, one whole chunk per thread.
+
+    The kernel releases the GIL, so ``threads`` chunks fly at once and one chunk's Python
+    work (sampling, packing, the Parquet write) overlaps the others' flights; no worker
+    processes start and nothing is imported or loaded twice. Each chunk flies on one numba
+    thread, except the last chunk to start, which takes all of them so that the tail of
+    the campaign does not leave cores idle while it finishes.
+    """
+    import itertools
+    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+    threads = in_process_threads() if threads is None else max(1, threads)
+    if threads == 1 or len(todo) == 1:
+        for c in todo:
+            _, count = chunk_fn(spec, c, str(out), threads)
+            if bar is not None:
+                bar.update(count * laws)
+        return
+    started = itertools.count()  # next() on a count is atomic under the GIL
+    last = len(todo) - 1
+
+    def fly(c: int):
+        return chunk_fn(spec, c, str(out), threads if next(started) == last else 1)
+
+    pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="smigc-chunk")
+    pending = set()
+    try:
+        pending = {pool.submit(fly, c) for c in todo}
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                _, count = fut.result()
+                if bar is not None:
+                    bar.update(count * laws)
+    finally:
+        # On an error or Ctrl-C: the chunks not started are dropped; those in flight finish
+        # (a compiled flight cannot be interrupted) and are written whole.
+        for fut in pending:
+            fut.cancel()
+        pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _run_dask(spec, todo, out, workers, scheduler, bar, laws, chunk_fn=None):
