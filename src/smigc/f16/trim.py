@@ -12,7 +12,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import root
 
 from smigc import units
 from smigc.f16 import kernels
@@ -177,6 +176,8 @@ def _solve(vt, alt, gamma, turn_rate, xcg, T):
             res = xd[_RESIDUAL_INDEX].copy()
             if float(np.max(np.abs(res))) < RESIDUAL_TOL:
                 return zz, x, u, res
+    from scipy.optimize import root  # only turns and the rare level trim Newton misses need it (0.3 s to import)
+
     best = None
     for throttle0 in (0.3, 0.7, 0.1, 0.95):
         for el0 in (-2.0, -8.0, 3.0):
