@@ -338,8 +338,8 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
     The kernel releases the GIL, so ``threads`` chunks fly at once and one chunk's Python
     work (sampling, packing, the Parquet write) overlaps the others' flights; no worker
     processes start and nothing is imported or loaded twice. Each chunk flies on one numba
-    thread, except the last chunk to start, which takes all of them so that the tail of
-    the campaign does not leave cores idle while it finishes.
+    thread, except the last ``threads`` chunks to start, which take all of them (a core
+    whose last chunk finished helps the others finish theirs instead of idling).
     """
     import itertools
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
@@ -352,10 +352,10 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
                 bar.update(count * laws)
         return
     started = itertools.count()  # next() on a count is atomic under the GIL
-    last = len(todo) - 1
+    final_wave = len(todo) - threads
 
     def fly(c: int):
-        return chunk_fn(spec, c, str(out), threads if next(started) == last else 1)
+        return chunk_fn(spec, c, str(out), threads if next(started) >= final_wave else 1)
 
     pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="smigc-chunk")
     pending = set()
