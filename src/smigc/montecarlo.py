@@ -274,12 +274,14 @@ def execute(
     report=None,
     chunk_fn=None,
     finish=None,
+    threads: int | None = None,
 ) -> dict:
     """Run (or resume) a campaign into ``out`` and aggregate it; returns the summary.
 
     ``workers=None`` (the default) or ``0`` flies the chunks in this process, one chunk per
     thread and one thread per core (:func:`in_process_threads`); ``workers >= 1`` starts a
     local Dask cluster with that many processes; ``scheduler`` uses an existing cluster.
+    ``threads`` sets how many chunks fly at once in this process (default: one per core).
     ``report`` (a callable taking one line) hears what a resume found: nothing left to fly,
     or how many chunks remain.
 
@@ -290,6 +292,8 @@ def execute(
     ``c``, and ``finish(campaign, out, wall_time_s=...)`` aggregates the chunks and gives
     what this returns (default: :func:`run_chunk` and :func:`aggregate`).
     """
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
     chunk_fn = run_chunk if chunk_fn is None else chunk_fn
     finish = aggregate if finish is None else finish
     done = prepare(campaign, out, resume=resume)
@@ -314,7 +318,7 @@ def execute(
     spec = campaign.to_json()
     try:
         if todo and not workers and scheduler is None:
-            _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn)
+            _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads)
         elif todo:
             _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers), chunk_fn)
     finally:
@@ -358,7 +362,6 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
         return chunk_fn(spec, c, str(out), threads if next(started) >= final_wave else 1)
 
     pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="smigc-chunk")
-    pending = set()
     try:
         pending = {pool.submit(fly, c) for c in todo}
         while pending:
@@ -368,11 +371,10 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
                 if bar is not None:
                     bar.update(count * laws)
     finally:
-        # On an error or Ctrl-C: the chunks not started are dropped; those in flight finish
-        # (a compiled flight cannot be interrupted) and are written whole.
-        for fut in pending:
-            fut.cancel()
-        pool.shutdown(wait=False, cancel_futures=True)
+        # On an error or Ctrl-C the chunks not started are dropped; those in flight finish
+        # (a compiled flight cannot be interrupted: at most one chunk's time) and are
+        # written whole before this returns, so nothing writes to ``out`` afterwards.
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_dask(spec, todo, out, workers, scheduler, bar, laws, chunk_fn=None):
