@@ -121,3 +121,21 @@ def test_default_and_zero_workers_fly_in_process_others_on_dask(spec, tmp_path, 
 def test_threads_must_be_positive(spec, tmp_path):
     with pytest.raises(ValueError, match="threads"):
         mc.execute(campaign(spec, 5), tmp_path / "mc", threads=0)
+
+
+def test_a_fresh_process_flies_on_threads_without_loading_the_kernels_first(spec, tmp_path):
+    """execute() straight from the API: the chunk threads must not race to load the loop."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "mc"
+    code = (
+        "import sys\nfrom pathlib import Path\n"
+        "from smigc import montecarlo as mc\n"
+        f"base, d, _ = mc.read_campaign_spec({str(tmp_path / 'spec.toml')!r})\n"
+        "mc.execute(mc.Campaign(base, d, 6, 3, ('smigc',), 1), Path(sys.argv[1]), threads=2)\n"
+    )
+    (tmp_path / "spec.toml").write_text(SPEC)
+    proc = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert len(results(out)) == 6

@@ -355,6 +355,9 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
             if bar is not None:
                 bar.update(count * laws)
         return
+    from smigc import engine
+
+    engine.kernel()  # load the loop here: two threads loading it at once race in numba's disable_compile
     started = itertools.count()  # next() on a count is atomic under the GIL
     final_wave = len(todo) - threads
 
