@@ -148,22 +148,29 @@ def _set_path(data: dict, path: str, value) -> None:
 
 def engagement_seed(campaign_seed: int, index: int) -> int:
     """The engagement's own seed (also its sensor-noise seed), from the campaign seed."""
-    return int(np.random.SeedSequence([campaign_seed, index]).generate_state(1, dtype=np.uint64)[0] >> np.uint64(12))
+    return _seed_of(np.random.SeedSequence([campaign_seed, index]))
+
+
+def _seed_of(sequence: np.random.SeedSequence) -> int:
+    # generate_state does not change the sequence: the generator drawn from it is the same
+    return int(sequence.generate_state(1, dtype=np.uint64)[0] >> np.uint64(12))
 
 
 def sample_member(
     base: Scenario, dispersions: tuple[Dispersion, ...], campaign_seed: int, index: int
 ) -> tuple[dict, Scenario | str]:
     """Engagement ``index``: its sampled values and its scenario (or why it is invalid)."""
-    rng = np.random.default_rng(np.random.SeedSequence([campaign_seed, index]))
+    sequence = np.random.SeedSequence([campaign_seed, index])
+    rng = np.random.default_rng(sequence)
     values = {d.path: d.sample(rng) for d in dispersions}
     data = base.model_dump(mode="python")
     for path, value in values.items():
         _set_path(data, path, value)
+    own_seed = _seed_of(sequence)
     if "sensors.seed" not in values:
-        data["sensors"]["seed"] = engagement_seed(campaign_seed, index)
+        data["sensors"]["seed"] = own_seed
     if data.get("turbulence") is not None and "turbulence.seed" not in values:
-        data["turbulence"]["seed"] = engagement_seed(campaign_seed, index)  # every member its own air
+        data["turbulence"]["seed"] = own_seed  # every member its own air
     try:
         return values, scenario_from_dict(data, source=f"engagement {index}")
     except ValueError as exc:

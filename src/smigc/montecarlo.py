@@ -91,8 +91,8 @@ class Campaign:
         if not 0 <= index < self.n:
             raise ValueError(f"--engagement must be in 0..{self.n - 1}, got {index}")
         values, scenario = sample_member(self.base, self.dispersions, self.seed, index)
-        if isinstance(scenario, Scenario) and controller is not None:
-            scenario = scenario.with_controller(controller)
+        if isinstance(scenario, Scenario) and controller is not None and controller != scenario.controller.kind:
+            scenario = scenario.with_controller(controller)  # (a copy with the same law would equal it)
         return values, scenario
 
 
