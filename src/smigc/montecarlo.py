@@ -167,8 +167,6 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
 
     Runs on a Dask worker or in-process; returns (chunk, engagements flown).
     """
-    import pandas as pd
-
     if threads is not None:
         import numba
 
@@ -183,6 +181,8 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
         scenarios = [s for _, s in rows if isinstance(s, Scenario)]
         flown = batch.run(scenarios)
         frames.append(_chunk_frame(campaign, lo, hi, law, rows, flown))
+    import pandas as pd  # after the flight: a first chunk's import overlaps the other threads' flights
+
     frame = pd.concat(frames, ignore_index=True)
     path = Path(out_dir) / CHUNK_DIR / f"chunk-{c:06d}.parquet"
     tmp = path.with_suffix(".tmp")
@@ -318,7 +318,8 @@ def execute(
     spec = campaign.to_json()
     try:
         if todo and not workers and scheduler is None:
-            _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads)
+            meanwhile = _import_figures if finish is aggregate else None
+            _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads, meanwhile)
         elif todo:
             _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers), chunk_fn)
     finally:
@@ -336,7 +337,13 @@ def in_process_threads() -> int:
     return max(1, int(numba.config.NUMBA_NUM_THREADS))
 
 
-def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = None) -> None:
+def _import_figures() -> None:
+    """Import matplotlib for :func:`aggregate` (0.3 s), while the chunks fly instead of after."""
+    with contextlib.suppress(ImportError):  # aggregate says so
+        import smigc.mc_plots  # noqa: F401
+
+
+def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = None, meanwhile=None) -> None:
     """Fly ``todo`` on a pool of threads in this process, one whole chunk per thread.
 
     The kernel releases the GIL, so ``threads`` chunks fly at once and one chunk's Python
@@ -344,6 +351,7 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
     processes start and nothing is imported or loaded twice. Each chunk flies on one numba
     thread, except the last ``threads`` chunks to start, which take all of them (a core
     whose last chunk finished helps the others finish theirs instead of idling).
+    ``meanwhile`` (a callable) runs on this thread once the chunks are under way.
     """
     import itertools
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
@@ -367,6 +375,8 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
     pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="smigc-chunk")
     try:
         pending = {pool.submit(fly, c) for c in todo}
+        if meanwhile is not None:
+            meanwhile()
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
