@@ -91,8 +91,8 @@ class Campaign:
         if not 0 <= index < self.n:
             raise ValueError(f"--engagement must be in 0..{self.n - 1}, got {index}")
         values, scenario = sample_member(self.base, self.dispersions, self.seed, index)
-        if isinstance(scenario, Scenario) and controller is not None:
-            scenario = scenario.with_controller(controller)
+        if isinstance(scenario, Scenario) and controller is not None and controller != scenario.controller.kind:
+            scenario = scenario.with_controller(controller)  # (a copy with the same law would equal it)
         return values, scenario
 
 
@@ -167,8 +167,6 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
 
     Runs on a Dask worker or in-process; returns (chunk, engagements flown).
     """
-    import pandas as pd
-
     if threads is not None:
         import numba
 
@@ -183,6 +181,8 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
         scenarios = [s for _, s in rows if isinstance(s, Scenario)]
         flown = batch.run(scenarios)
         frames.append(_chunk_frame(campaign, lo, hi, law, rows, flown))
+    import pandas as pd  # after the flight: a first chunk's import overlaps the other threads' flights
+
     frame = pd.concat(frames, ignore_index=True)
     path = Path(out_dir) / CHUNK_DIR / f"chunk-{c:06d}.parquet"
     tmp = path.with_suffix(".tmp")
@@ -274,13 +274,16 @@ def execute(
     report=None,
     chunk_fn=None,
     finish=None,
+    threads: int | None = None,
 ) -> dict:
     """Run (or resume) a campaign into ``out`` and aggregate it; returns the summary.
 
-    ``workers=0`` flies the chunks in this process (all cores through numba threads);
-    otherwise a local Dask cluster with ``workers`` processes (default: one per core),
-    or the existing cluster at ``scheduler``. ``report`` (a callable taking one line)
-    hears what a resume found: nothing left to fly, or how many chunks remain.
+    ``workers=None`` (the default) or ``0`` flies the chunks in this process, one chunk per
+    thread and one thread per core (:func:`in_process_threads`); ``workers >= 1`` starts a
+    local Dask cluster with that many processes; ``scheduler`` uses an existing cluster.
+    ``threads`` sets how many chunks fly at once in this process (default: one per core).
+    ``report`` (a callable taking one line) hears what a resume found: nothing left to fly,
+    or how many chunks remain.
 
     Other chunked studies (:mod:`smigc.envelope`) reuse this machinery: ``campaign`` is then
     any object with :class:`Campaign`'s ``n``, ``controllers``, ``chunk_size``, ``n_chunks``,
@@ -289,6 +292,8 @@ def execute(
     ``c``, and ``finish(campaign, out, wall_time_s=...)`` aggregates the chunks and gives
     what this returns (default: :func:`run_chunk` and :func:`aggregate`).
     """
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
     chunk_fn = run_chunk if chunk_fn is None else chunk_fn
     finish = aggregate if finish is None else finish
     done = prepare(campaign, out, resume=resume)
@@ -312,11 +317,9 @@ def execute(
     start = time.perf_counter()
     spec = campaign.to_json()
     try:
-        if todo and workers == 0 and scheduler is None:
-            for c in todo:
-                _, count = chunk_fn(spec, c, str(out))
-                if bar is not None:
-                    bar.update(count * len(campaign.controllers))
+        if todo and not workers and scheduler is None:
+            meanwhile = _import_figures if finish is aggregate else None
+            _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads, meanwhile)
         elif todo:
             _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers), chunk_fn)
     finally:
@@ -324,6 +327,67 @@ def execute(
             bar.close()
     wall = time.perf_counter() - start
     return finish(campaign, out, wall_time_s=wall)
+
+
+def in_process_threads() -> int:
+    """Chunks flown at once in this process: numba's thread count (``NUMBA_NUM_THREADS``,
+    by default one per core)."""
+    import numba
+
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))
+
+
+def _import_figures() -> None:
+    """Import matplotlib for :func:`aggregate` (0.3 s), while the chunks fly instead of after."""
+    with contextlib.suppress(ImportError):  # aggregate says so
+        import smigc.mc_plots  # noqa: F401
+
+
+def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = None, meanwhile=None) -> None:
+    """Fly ``todo`` on a pool of threads in this process, one whole chunk per thread.
+
+    The kernel releases the GIL, so ``threads`` chunks fly at once and one chunk's Python
+    work (sampling, packing, the Parquet write) overlaps the others' flights; no worker
+    processes start and nothing is imported or loaded twice. Each chunk flies on one numba
+    thread, except the last ``threads`` chunks to start, which take all of them (a core
+    whose last chunk finished helps the others finish theirs instead of idling).
+    ``meanwhile`` (a callable) runs on this thread once the chunks are under way.
+    """
+    import itertools
+    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+    threads = in_process_threads() if threads is None else max(1, threads)
+    if threads == 1 or len(todo) == 1:
+        for c in todo:
+            _, count = chunk_fn(spec, c, str(out), threads)
+            if bar is not None:
+                bar.update(count * laws)
+        return
+    from smigc import engine
+
+    engine.kernel()  # load the loop here: two threads loading it at once race in numba's disable_compile
+    started = itertools.count()  # next() on a count is atomic under the GIL
+    final_wave = len(todo) - threads
+
+    def fly(c: int):
+        return chunk_fn(spec, c, str(out), threads if next(started) >= final_wave else 1)
+
+    pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="smigc-chunk")
+    try:
+        pending = {pool.submit(fly, c) for c in todo}
+        if meanwhile is not None:
+            meanwhile()
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                _, count = fut.result()
+                if bar is not None:
+                    bar.update(count * laws)
+    finally:
+        # On an error or Ctrl-C the chunks not started are dropped; those in flight finish
+        # (a compiled flight cannot be interrupted: at most one chunk's time) and are
+        # written whole before this returns, so nothing writes to ``out`` afterwards.
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_dask(spec, todo, out, workers, scheduler, bar, laws, chunk_fn=None):
