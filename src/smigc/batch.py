@@ -199,7 +199,7 @@ def fly_arrays(step_fn, S, C, P, T, LP, LS, AP, AS, M, rows: int, hist) -> None:
             one(j)
         return
     with ThreadPoolExecutor(max_workers=n_threads) as pool:
-        for _ in pool.map(one, range(m), chunksize=max(1, m // (8 * n_threads))):
+        for _ in pool.map(one, range(m)):  # one engagement per task: no thread idles at the end
             pass
 
 

@@ -22,6 +22,7 @@ its command held (zero-order hold) over the step.
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 from numba import njit, types
@@ -632,15 +633,19 @@ def _delayed(C, obs, k, latency):
 
 
 _READY = False
+_LOCK = threading.Lock()
 
 
 def kernel():
-    """:func:`run_steps` compiled once for :data:`RUN_SIGNATURE` (from numba's cache after the first time)."""
+    """:func:`run_steps` compiled once for :data:`RUN_SIGNATURE` (from numba's cache after the
+    first time). Thread-safe: threads that ask at once wait for the one that loads it."""
     global _READY
     if not _READY:
-        run_steps.compile(RUN_SIGNATURE)
-        run_steps.disable_compile()
-        _READY = True
+        with _LOCK:
+            if not _READY:
+                run_steps.compile(RUN_SIGNATURE)
+                run_steps.disable_compile()
+                _READY = True
     return run_steps
 
 
@@ -650,6 +655,11 @@ _AIR_READY: dict = {}
 def air_kernel(air_on: bool):
     """The disturbance block to fly: :func:`still_air`, or the air model compiled for
     :data:`AIR_SIGNATURE` (compiled or loaded only when a run needs it)."""
+    with _LOCK:
+        return _air_kernel(air_on)
+
+
+def _air_kernel(air_on: bool):
     if air_on not in _AIR_READY:
         if air_on:
             from smigc.air.kernels import air_block as fn
