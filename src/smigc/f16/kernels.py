@@ -540,6 +540,12 @@ def lift_coefficient(vt, alpha, beta, q, el, T):
     Looks up only the CX, CZ and their damping tables (the same values as
     :func:`aero_coefficients` gives for CX and CZ).
     """
+    return lift_coefficient_trig(vt, alpha, beta, q, el, T, math.cos(alpha), math.sin(alpha))
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def lift_coefficient_trig(vt, alpha, beta, q, el, T, ca, sa):
+    """:func:`lift_coefficient` given ``ca``, ``sa`` = cos(alpha), sin(alpha)."""
     a = alpha * RTOD
     b = beta * RTOD
     ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
@@ -551,13 +557,27 @@ def lift_coefficient(vt, alpha, beta, q, el, T):
         - 0.19 * (el / 25.0)
         + cq * _interp1(T, OFF_DAMP, 9, 3, ka, ta)
     )
-    return -czt * math.cos(alpha) + cxt * math.sin(alpha)
+    return -czt * ca + cxt * sa
+
+
+SLOPE_STEP_RAD = 0.01 / RTOD
+"""The half-width of :func:`lift_curve_slope`'s central difference (0.01 deg)."""
+_COS_STEP = math.cos(SLOPE_STEP_RAD)
+_SIN_STEP = math.sin(SLOPE_STEP_RAD)
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def lift_curve_slope(vt, alpha, beta, q, el, T):
     """dC_L/dalpha per rad by a central difference (0.01 deg steps) on the tables."""
-    h = 0.01 / RTOD
-    return (lift_coefficient(vt, alpha + h, beta, q, el, T) - lift_coefficient(vt, alpha - h, beta, q, el, T)) / (
-        2.0 * h
-    )
+    return lift_curve_slope_trig(vt, alpha, beta, q, el, T, math.cos(alpha), math.sin(alpha))
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def lift_curve_slope_trig(vt, alpha, beta, q, el, T, ca, sa):
+    """:func:`lift_curve_slope` given ``ca``, ``sa`` = cos(alpha), sin(alpha): the cosines and
+    sines at alpha +- h by the angle-addition formulas (no further trigonometry)."""
+    h = SLOPE_STEP_RAD
+    c, s = _COS_STEP, _SIN_STEP
+    up = lift_coefficient_trig(vt, alpha + h, beta, q, el, T, ca * c - sa * s, sa * c + ca * s)
+    down = lift_coefficient_trig(vt, alpha - h, beta, q, el, T, ca * c + sa * s, sa * c - ca * s)
+    return (up - down) / (2.0 * h)

@@ -93,7 +93,7 @@ def observe_pair_into(
     obs[OBS.r_rps] = x[8]
     obs[OBS.thrust_lbf] = thrust
     obs[OBS.qbar_area_lbf] = qs
-    obs[OBS.lift_slope_per_rad] = kernels.lift_curve_slope(vt, alpha, beta, x[7], surfaces[0], T)
+    obs[OBS.lift_slope_per_rad] = kernels.lift_curve_slope_trig(vt, alpha, beta, x[7], surfaces[0], T, ca, sa)
     obs[OBS.altitude_ft] = x[11]
     obs[OBS.mach] = mach
     obs[OBS.elevator_deg] = surfaces[0]

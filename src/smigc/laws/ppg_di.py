@@ -56,8 +56,9 @@ def alpha_for_normal_force(obs, fn_req, alpha_lo, alpha_hi, T):
     vt, beta, q, el = obs[OBS.speed_fps], obs[OBS.beta_rad], obs[OBS.q_rps], obs[OBS.elevator_deg]
     a = min(max(obs[OBS.alpha_rad], alpha_lo), alpha_hi)
     for _ in range(8):
-        f = qs * kernels.lift_coefficient(vt, a, beta, q, el, T) + ft * math.sin(a) - fn_req
-        df = qs * kernels.lift_curve_slope(vt, a, beta, q, el, T) + ft * math.cos(a)
+        ca, sa = math.cos(a), math.sin(a)
+        f = qs * kernels.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
+        df = qs * kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa) + ft * ca
         if not df > 1e-9:
             break
         step = f / df
