@@ -156,9 +156,14 @@ def test_another_seed_gives_other_samples(reference, spec, tmp_path, paths):
     assert (a["geometry.range_m"].to_numpy() != b["geometry.range_m"].to_numpy()).all()
 
 
-def test_same_results_on_a_local_dask_cluster(reference, spec, tmp_path):
+def test_same_results_on_a_local_dask_cluster(reference, spec, tmp_path, monkeypatch):
+    """2 Dask workers give the in-process results; a window of 2 chunks in flight (refilled as
+    they finish) still flies every chunk once."""
+    monkeypatch.setattr(mc, "WINDOW_MIN", 2)
+    monkeypatch.setattr(mc, "WINDOW_PER_THREAD", 1)
     out = tmp_path / "dask2"
-    assert run_cli(spec, "--n", N, "--seed", SEED, "--workers", 2, "--chunk-size", 5, "--out", out) == 0
+    assert run_cli(spec, "--n", N, "--seed", SEED, "--workers", 2, "--chunk-size", 2, "--out", out) == 0
+    assert len(list((out / "chunks").glob("chunk-*.parquet"))) == math.ceil(N / 2) > 2
     pd.testing.assert_frame_equal(read(out), read(reference))
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import itertools
 import json
 import math
 import os
@@ -390,6 +391,11 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+WINDOW_PER_THREAD = 4
+WINDOW_MIN = 16
+"""Chunks submitted to Dask at once: this many per worker thread (at least WINDOW_MIN)."""
+
+
 def _run_dask(spec, todo, out, workers, scheduler, bar, laws, chunk_fn=None):
     chunk_fn = run_chunk if chunk_fn is None else chunk_fn
     import dask
@@ -414,18 +420,25 @@ def _run_dask(spec, todo, out, workers, scheduler, bar, laws, chunk_fn=None):
             )
         client = Client(cluster)
         threads = 1
-    futures = []
     try:
-        futures = [
-            client.submit(
+        # A bounded window of chunks in flight, refilled as they finish: the scheduler never
+        # holds the whole campaign (10^5+ chunks), and a chunk's result is only its count.
+        pending = iter(todo)
+        window = max(WINDOW_MIN, WINDOW_PER_THREAD * max(1, sum(client.nthreads().values())))
+
+        def submit(c):
+            return client.submit(
                 chunk_fn, spec, c, str(out.resolve()), threads, key=f"smigc-chunk-{c}", retries=3, pure=False
             )
-            for c in todo
-        ]
-        for fut in as_completed(futures):
+
+        running = as_completed([submit(c) for c in itertools.islice(pending, window)])
+        for fut in running:
             _, count = fut.result()
             if bar is not None:
                 bar.update(count * laws)
+            nxt = next(pending, None)
+            if nxt is not None:
+                running.add(submit(nxt))
     except KeyboardInterrupt:
         # Cancelling the chunks under way makes Dask log CancelledError warnings here and in
         # our own worker processes while it shuts down; the caller's message says what
