@@ -142,10 +142,18 @@ class Context:
     quick: bool = False
     seed: int = 20240611
     cache: dict = field(default_factory=dict)
+    max_n: int | None = None
+    """``--max-n``: the largest batch the throughput sections may fly (None: no cap)."""
 
     def pick(self, full, quick):
         """``quick`` in a ``--quick`` run, else ``full``."""
         return quick if self.quick else full
+
+    def cap(self, sizes):
+        """The batch sizes ``sizes`` (an int or a list) that ``--max-n`` allows."""
+        if isinstance(sizes, int):
+            return sizes if self.max_n is None else min(sizes, self.max_n)
+        return [n for n in sizes if self.max_n is None or n <= self.max_n]
 
     def shared(self, key: str, factory: Callable[[], Any]):
         """A value computed once per run (for example the random test states)."""

@@ -1,4 +1,4 @@
-"""Run the smigc benchmarks: ``python benchmarks/run.py [--quick] [--only NAME[,NAME]]``.
+"""Run the smigc benchmarks: ``python benchmarks/run.py [--quick] [--only NAME [NAME ...]] [--max-n N]``.
 
 Every ``benchmarks/bench_*.py`` module is imported and registers its sections (see
 ``harness.py``). The selected sections run in registration order; the results are printed
@@ -258,15 +258,24 @@ def main(argv: list[str] | None = None) -> int:
     load_sections()
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer evaluations and repeats (a smoke run)")
+    # argparse %-formats help strings: a literal % in a description (e.g. "<= 10 %") must be doubled.
     ap.add_argument(
         "--only",
-        action="append",
+        action="extend",
+        nargs="+",
         metavar="NAME",
-        help="run only these sections (repeatable or comma-separated). Sections:\n"
-        + "\n".join(f"  {s.name}: {s.description}" for s in SECTIONS.values()),
+        help="run only these sections (several: --only a b, --only a,b or --only a --only b). Sections:\n"
+        + "\n".join(f"  {s.name}: {s.description}".replace("%", "%%") for s in SECTIONS.values()),
     )
     ap.add_argument("--json", type=Path, default=HERE / "results.json", help="where to write the results")
     ap.add_argument("--seed", type=int, default=Context.seed, help="seed of the random test states")
+    ap.add_argument(
+        "--max-n",
+        type=int,
+        metavar="N",
+        help="cap the batch sizes of the throughput sections (kernel_rate, end_to_end, scaling) at N\n"
+        "(a shared or slow machine: 100,000 engagements take 10 min at the goal rate)",
+    )
     ap.add_argument("--strict", action="store_true", help="exit 2 if a row misses its target")
     ap.add_argument("--list", action="store_true", help="list the sections and exit")
     ap.add_argument("--markdown", action="store_true", help="print a Markdown table (wide) instead of 100-column text")
@@ -285,7 +294,7 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"unknown section(s) {', '.join(unknown)}; known: {', '.join(SECTIONS)}")
         names = [n for n in names if n in wanted]
 
-    ctx = Context(quick=args.quick, seed=args.seed)
+    ctx = Context(quick=args.quick, seed=args.seed, max_n=args.max_n)
     load_before = _loadavg()
     rows: list[Row] = []
     sections_out = {}
