@@ -990,13 +990,18 @@ def _jsbsim_reset(fdm) -> bool:
         return False
 
 
-@register("jsbsim", "JSBSim bare F-16, 130 s at 100 Hz: sim-s per wall s vs the smigc engine")
-def jsbsim_section(ctx: Context) -> list[Row]:
-    sec = "jsbsim"
+def jsbsim_rates(ctx: Context) -> dict | None:
+    """JSBSim's bare F-16 for 130 s at 100 Hz and at 120 Hz, measured once per run (cached in
+    ``ctx``): the reference of one JSBSim process for the throughput sections. None when the
+    ``jsbsim`` package cannot be imported (``ctx.cache['jsbsim_error']`` says why)."""
+    if "jsbsim" in ctx.cache:
+        return ctx.cache["jsbsim"]
     try:
         import jsbsim
     except ImportError as exc:
-        return [Row(sec, "skipped: jsbsim cannot be imported", math.nan, "-", note=f"{exc}; `pip install jsbsim`")]
+        ctx.cache["jsbsim"] = None
+        ctx.cache["jsbsim_error"] = str(exc)
+        return None
     duration = 130.0
     out = {}
     rounds = ctx.pick(5, 2)
@@ -1020,7 +1025,47 @@ def jsbsim_section(ctx: Context) -> list[Row]:
             fdm.get_sim_time()
         call_s.append(time.perf_counter() - t0)
     best = {k: min(v) for k, v in samples.items()}
-    rate = {k: duration / best[k] for k in cases}
+    res = {
+        "version": jsbsim.__version__,
+        "duration": duration,
+        "rounds": rounds,
+        "samples": samples,
+        "best": best,
+        "rate": {k: duration / best[k] for k in cases},
+        "out": out,
+        "trimmed": trimmed,
+        "call_s": call_s,
+    }
+    ctx.cache["jsbsim"] = res
+    return res
+
+
+def jsbsim_reference(ctx: Context) -> tuple[float | None, str]:
+    """(sim-s per wall s of one JSBSim process, F-16 at 100 Hz; a description) for ratios,
+    or (None, why) without jsbsim."""
+    j = jsbsim_rates(ctx)
+    if j is None:
+        return None, f"jsbsim unavailable ({ctx.cache.get('jsbsim_error')})"
+    return j["rate"]["100"], f"one JSBSim {j['version']} process (bare F-16, 100 Hz, this run): {j['rate']['100']:,.0f} sim-s/s"
+
+
+@register("jsbsim", "JSBSim bare F-16, 130 s at 100 Hz: sim-s per wall s vs the smigc engine")
+def jsbsim_section(ctx: Context) -> list[Row]:
+    sec = "jsbsim"
+    j = jsbsim_rates(ctx)
+    if j is None:
+        return [
+            Row(
+                sec,
+                "skipped: jsbsim cannot be imported",
+                math.nan,
+                "-",
+                note=f"{ctx.cache['jsbsim_error']}; `pip install jsbsim`",
+            )
+        ]
+    duration, rounds, samples, best, rate, out = (j[k] for k in ("duration", "rounds", "samples", "best", "rate", "out"))
+    trimmed, call_s = j["trimmed"], j["call_s"]
+
     paper_rate = ctx.cache.get("paper_sim_rate")
     batch_rate = ctx.cache.get("batch_rate")
     threads = ctx.cache.get("batch_threads", numba.get_num_threads())
@@ -1037,7 +1082,7 @@ def jsbsim_section(ctx: Context) -> list[Row]:
     rows = [
         Row(
             sec,
-            f"JSBSim {jsbsim.__version__} f16, {duration:.0f} s at 100 Hz, no controller",
+            f"JSBSim {j['version']} f16, {duration:.0f} s at 100 Hz, no controller",
             rate["100"],
             "sim-s/s",
             median=duration / float(np.median(samples["100"])),
