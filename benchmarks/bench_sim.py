@@ -477,6 +477,28 @@ def batch_throughput(ctx: Context) -> list[Row]:
         )
     wall, probe, rate = results[n_big]
     goal_wall = BATCH_GOAL_WALL_S * n_big / BATCH_GOAL_N
+    # bench_throughput's kernel_rate/scaling reuse this point instead of flying it again.
+    ctx.cache.setdefault("kernel_points", {})[("smigc", n_big, threads)] = {
+        "wall_s": wall,
+        "cpu_s": probe.meter.cpu,
+        "others_cores": probe.meter.others_cores,
+        "steal_cores": probe.meter.steal_cores,
+        "compiled_s": probe.run_s,
+        "pack_s": probe.pack_s,
+        "stopped": probe.stopped,
+        "not_flown": n_big - probe.engagements,
+        "rss_growth_b": math.nan,
+        "cpu_note": probe.meter.describe(threads),
+        "law": "smigc",
+        "n": n_big,
+        "threads": threads,
+        "members": "list",
+        "eng_s": n_big * eng_s,
+        "rate": rate,
+        "median_rate": rate,
+        "repeats": 1,
+        "measured_by": "batch_throughput",
+    }
     ctx.cache["batch_rate"] = rate
     ctx.cache["batch_threads"] = threads
     ctx.cache["batch_ns_per_step_core"] = probe.run_s * threads / probe.steps * 1e9
@@ -1008,16 +1030,19 @@ def jsbsim_rates(ctx: Context) -> dict | None:
     cases = {"100": 0.01, "120": 1.0 / 120.0}
     fdms = {k: _jsbsim_fdm(jsbsim, dt) for k, dt in cases.items()}
     samples = {k: [] for k in cases}
+    cpu = {k: [] for k in cases}
     call_s = []
     trimmed = {}
     for _ in range(rounds):
         for k, fdm in fdms.items():
             trimmed[k] = _jsbsim_reset(fdm)
             n = round(duration / cases[k])
+            c0 = time.process_time()
             t0 = time.perf_counter()
             for _ in range(n):
                 fdm.run()
             samples[k].append(time.perf_counter() - t0)
+            cpu[k].append(time.process_time() - c0)
             out[k] = (fdm["position/h-sl-ft"] / FT_PER_M, fdm["velocities/vt-fps"] / FT_PER_M, n)
         fdm = fdms["100"]
         t0 = time.perf_counter()
@@ -1032,12 +1057,20 @@ def jsbsim_rates(ctx: Context) -> dict | None:
         "samples": samples,
         "best": best,
         "rate": {k: duration / best[k] for k in cases},
+        "cpu": cpu,
+        "cpu_rate": {k: duration / min(v) for k, v in cpu.items()},
         "out": out,
         "trimmed": trimmed,
         "call_s": call_s,
     }
     ctx.cache["jsbsim"] = res
     return res
+
+
+def jsbsim_cpu_reference(ctx: Context) -> float | None:
+    """Sim-s per CPU second of one JSBSim process (F-16, 100 Hz): the load-robust reference."""
+    j = jsbsim_rates(ctx)
+    return None if j is None else j["cpu_rate"]["100"]
 
 
 def jsbsim_reference(ctx: Context) -> tuple[float | None, str]:
@@ -1089,7 +1122,8 @@ def jsbsim_section(ctx: Context) -> list[Row]:
             repeats=rounds,
             ratio=rate["100"] / paper_rate,
             ratio_desc="/ one smigc paper run",
-            note=f"{best['100'] / n100 * 1e6:.1f} us/step; {'trimmed' if trimmed['100'] else 'untrimmed'} level at "
+            note=f"{best['100'] / n100 * 1e6:.1f} us/step; {j['cpu_rate']['100']:,.0f} sim-s per CPU-s; "
+            f"{'trimmed' if trimmed['100'] else 'untrimmed'} level at "
             f"524 m, 154 m/s; after 130 s: {alt:.0f} m, {vt:.0f} m/s; its FCS on, autopilot off",
         ),
         Row(
