@@ -30,7 +30,7 @@ import numba
 import numpy as np
 from numba import njit, types
 
-from harness import Context, Row, best_of_interleaved, register, timing_row
+from harness import Context, Row, Timing, best_of_interleaved, register, timing_row
 from smigc import batch as B
 from smigc import engine as E
 from smigc.dispersions import sample_member
@@ -592,6 +592,121 @@ SNAPSHOT_EVERY = 500
 """Steps between two snapshots of a flying engagement (the states the loops cycle through)."""
 
 
+class EngineInternalsChanged(RuntimeError):
+    """smigc.engine no longer has a name, or a signature, that ``step_cost`` reaches into."""
+
+
+# What step_cost uses of the engine beyond the public API (simulate, batch.run): one private
+# block, _observe (the observation has no public single-call entry point), the public-but-
+# internal blocks it times, and the layout constants of the packed arrays. Each function is
+# listed with the parameter lists the wrappers below know how to call (newest first).
+ENGINE_FUNCTIONS = {
+    "rk4_step": (
+        ("S", "cmd_surf", "throttle", "P", "T", "t", "dt", "work", "xd0", "air"),
+        ("S", "cmd_surf", "throttle", "P", "T", "t", "dt", "work", "xd0"),
+    ),
+    "_observe": (
+        ("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed", "air"),
+        ("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
+    ),
+    "run_steps": (("law", "air_fn", "S", "C", "P", "T", "LP", "LS", "AP", "AS", "M", "k0", "k1", "hist"),),
+    "init_metrics": (("M",),),
+}
+ENGINE_CALLABLES = ("kernel", "air_kernel")
+ENGINE_CONSTANTS = (
+    "S_SURF",
+    "C_THROTTLE",
+    "P_DT",
+    "P_N_STEPS",
+    "P_XCG",
+    "P_ACTUATORS",
+    "P_AERO_SCALE",
+    "P_CONTROL_SCALE",
+    "P_MASS_SCALE",
+    "P_INERTIA_SCALE",
+    "P_RD",
+    "P_KR",
+    "P_KV",
+    "P_AD",
+    "P_DVMIN",
+    "P_DVMAX",
+    "M_SIZE",
+    "H_SIZE",
+    "STATUS_RUNNING",
+)
+XDOT_PARAMS = (
+    "x",
+    "throttle",
+    "el",
+    "ail",
+    "rdr",
+    "xcg",
+    "T",
+    "xd",
+    "aero_scale",
+    "control_scale",
+    "mass_scale",
+    "inertia_scale",
+)
+"""kernels.xdot_scaled's leading parameters (an optional ``air`` may follow)."""
+
+
+def _params(fn) -> tuple[str, ...] | None:
+    try:
+        return tuple(inspect.signature(getattr(fn, "py_func", fn)).parameters)
+    except (TypeError, ValueError):
+        return None
+
+
+def engine_contract_problems() -> list[str]:
+    """What step_cost needs from smigc.engine / smigc.f16.kernels and no longer finds (empty: all there)."""
+    problems = []
+    for name, known in ENGINE_FUNCTIONS.items():
+        fn = getattr(E, name, None)
+        if fn is None:
+            problems.append(f"smigc.engine.{name} is gone")
+            continue
+        got = _params(fn)
+        if got not in known:
+            want = " or ".join(f"({', '.join(k)})" for k in known)
+            problems.append(f"smigc.engine.{name} now takes ({', '.join(got or ('?',))}); step_cost calls it as {want}")
+    problems += [f"smigc.engine.{n}() is gone" for n in ENGINE_CALLABLES if not callable(getattr(E, n, None))]
+    missing = [n for n in ENGINE_CONSTANTS if not isinstance(getattr(E, n, None), int)]
+    if missing:
+        problems.append(f"smigc.engine lost the layout constant(s) {', '.join(missing)}")
+    got = _params(getattr(kernels, "xdot_scaled", None)) if hasattr(kernels, "xdot_scaled") else None
+    if got is None or got[: len(XDOT_PARAMS)] != XDOT_PARAMS:
+        problems.append(
+            f"smigc.f16.kernels.xdot_scaled now takes ({', '.join(got or ('gone',))}); step_cost calls it as "
+            f"({', '.join(XDOT_PARAMS)}[, air])"
+        )
+    return problems
+
+
+def check_engine_contract() -> None:
+    """Raise :class:`EngineInternalsChanged` naming every engine internal step_cost can no longer use."""
+    problems = engine_contract_problems()
+    if problems:
+        raise EngineInternalsChanged(
+            "step_cost reaches into engine internals that changed: "
+            + "; ".join(problems)
+            + ". Update the wrappers in benchmarks/bench_sim.py (ENGINE_FUNCTIONS, _rk4_*, _observe_*, the cycles)."
+        )
+
+
+@contextmanager
+def _compiling(what: str, engine_fn: str):
+    """Turn a numba typing/lowering error while compiling a cycle into EngineInternalsChanged."""
+    try:
+        yield
+    except numba.core.errors.NumbaError as exc:
+        first = next((line for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
+        raise EngineInternalsChanged(
+            f"step_cost: compiling {what}, which inlines smigc.engine.{engine_fn}, failed ({first.strip()[:300]}); "
+            "the engine's internals changed in a way the signature check does not see"
+        ) from exc
+
+
 def _snapshots(packed, T):
     """States of real dispersed engagements every SNAPSHOT_EVERY steps while they fly.
 
@@ -625,19 +740,47 @@ def _snapshots(packed, T):
     return tuple(np.ascontiguousarray(np.array(a)) for a in (S_, C_, P_, LP_, LS_, t_))
 
 
-_HAS_AIR = "air" in inspect.signature(E.rk4_step.py_func).parameters
-"""The engine flies the disturbance block (smigc.air): its kernels take the air vector."""
+_HAS_AIR = "air" in (_params(getattr(E, "rk4_step", None)) or ("air",)) if hasattr(E, "rk4_step") else True
+"""The engine flies the disturbance block (smigc.air): its kernels take the air vector. (Read
+safely at import: a renamed block is reported by :func:`check_engine_contract`, not here.)"""
 _AIR_SIZE = getattr(kernels, "AIR_SIZE", 1)
 
 
 @njit(cache=False, inline="always")
 def _plant_air(S, throttle, P, T, xd, air):
-    E._plant_xdot(S, throttle, P, T, xd, air)
+    kernels.xdot_scaled(
+        S[:13],
+        throttle,
+        S[E.S_SURF],
+        S[E.S_SURF + 1],
+        S[E.S_SURF + 2],
+        P[E.P_XCG],
+        T,
+        xd,
+        P[E.P_AERO_SCALE],
+        P[E.P_CONTROL_SCALE],
+        P[E.P_MASS_SCALE],
+        P[E.P_INERTIA_SCALE],
+        air,
+    )
 
 
 @njit(cache=False, inline="always")
 def _plant_no_air(S, throttle, P, T, xd, air):
-    E._plant_xdot(S, throttle, P, T, xd)
+    kernels.xdot_scaled(
+        S[:13],
+        throttle,
+        S[E.S_SURF],
+        S[E.S_SURF + 1],
+        S[E.S_SURF + 2],
+        P[E.P_XCG],
+        T,
+        xd,
+        P[E.P_AERO_SCALE],
+        P[E.P_CONTROL_SCALE],
+        P[E.P_MASS_SCALE],
+        P[E.P_INERTIA_SCALE],
+    )
 
 
 @njit(cache=False, inline="always")
@@ -663,7 +806,9 @@ def _observe_no_air(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturb
 _PLANT = _plant_air if _HAS_AIR else _plant_no_air
 _RK4 = _rk4_air if _HAS_AIR else _rk4_no_air
 _OBSERVE = _observe_air if _HAS_AIR else _observe_no_air
-"""The engine's blocks as this tree's engine spells them (still air: a zero disturbance)."""
+"""The engine's blocks as this tree's engine spells them (still air: a zero disturbance). The
+flown aircraft's derivative is the public kernels.xdot_scaled (what engine._plant_xdot wraps;
+its steady-wind term is zero in still air)."""
 
 
 @njit(cache=False)
@@ -696,28 +841,15 @@ def _rk4_cycle(SS, CC, PP, T, TT, XD0, m):
 
 @njit(cache=False)
 def _xdot_cycle(SS, CC, PP, T, m):
-    """``m`` kernels.xdot_scaled calls (one RK4 stage's plant, model error on) on the snapshots."""
+    """``m`` kernels.xdot_scaled calls (one RK4 stage's plant, model error on, still air as the
+    engine passes it) on the snapshots."""
     n = SS.shape[0]
     xd = np.empty(13)
+    air = np.zeros(_AIR_SIZE)
     acc = 0.0
     for i in range(m):
         j = i % n
-        S = SS[j]
-        P = PP[j]
-        kernels.xdot_scaled(
-            S[:13],
-            CC[j, E.C_THROTTLE],
-            S[E.S_SURF],
-            S[E.S_SURF + 1],
-            S[E.S_SURF + 2],
-            P[E.P_XCG],
-            T,
-            xd,
-            P[E.P_AERO_SCALE],
-            P[E.P_CONTROL_SCALE],
-            P[E.P_MASS_SCALE],
-            P[E.P_INERTIA_SCALE],
-        )
+        _PLANT(SS[j], CC[j, E.C_THROTTLE], PP[j], T, xd, air)
         for k in range(13):
             acc += xd[k]
     return acc
@@ -805,51 +937,63 @@ def _copy_cycle(LSS, OO, PP, m):
     return acc
 
 
-def _fly_batch(packed, T, step_fn):
-    """Fly the packed engagements through batch.fly_arrays (no histories); returns the steps flown."""
-    m = len(packed)
-    S = np.stack([p.state for p in packed])
-    C = np.stack([p.controller_state for p in packed])
-    P = np.stack([p.params for p in packed])
-    LP = np.ascontiguousarray(np.stack([p.law_params for p in packed]))
-    LS = np.ascontiguousarray(np.stack([p.law_state for p in packed]))
-    M = np.zeros((m, E.M_SIZE))
-    for j in range(m):
-        E.init_metrics(M[j])
-    rows = int(P[:, E.P_N_STEPS].max()) + 1
-    air = ()
-    if _HAS_AIR:
-        air = (
-            np.ascontiguousarray(np.stack([p.air_params for p in packed])),
-            np.ascontiguousarray(np.stack([p.air_state for p in packed])),
-        )
-    B.fly_arrays(step_fn, S, C, P, T, LP, LS, *air, M, rows, np.zeros((m, 0, E.H_SIZE)))
-    return int((M[:, E.M_ROWS] - (M[:, E.M_STATUS] == E.STATUS_COMPLETED)).sum())
+class _CompiledTimer:
+    """Fly scenarios through the public smigc.batch.run, timing only the compiled flight
+    (batch.fly_arrays, wrapped whatever its arguments); the steps come from the results'
+    ``flown_s`` metric. No engine internals: this is the reference the parts add up to."""
+
+    def __init__(self, scenarios):
+        self.scenarios = scenarios
+        self.samples: list[float] = []
+        self.steps = 0
+
+    def __call__(self):
+        orig = B.fly_arrays
+        spent = [0.0]
+
+        def timed(*args, **kw):
+            t0 = time.perf_counter()
+            try:
+                return orig(*args, **kw)
+            finally:
+                spent[0] += time.perf_counter() - t0
+
+        B.fly_arrays = timed
+        try:
+            res = B.run(self.scenarios)
+        finally:
+            B.fly_arrays = orig
+        flown = res.metrics["flown_s"]
+        self.steps = int(sum(round(f / s.simulation.step_s) for f, s in zip(flown, self.scenarios) if f == f))
+        self.samples.append(spent[0])
 
 
 @register("step_cost", "one engine step by part: RK4 plant, rest of RK4, observation, law + range keeper, rest")
 def step_cost(ctx: Context) -> list[Row]:
     sec = "step_cost"
+    check_engine_contract()  # a clear message instead of a TypeError when the engine's internals moved
     members = dispersed_members(ctx, ctx.pick(16, 8))
     T = packed_tables()
     packed = [pack(s) for s in members]
     law = packed[0].controller
     step_fn = type(law).compiled_step()
-    SS, CC, PP, LPP, LSS, TT = _snapshots(packed, T)
+    with _compiling("the snapshot flights", "run_steps"):
+        SS, CC, PP, LPP, LSS, TT = _snapshots(packed, T)
     XD0 = _plant_at_snapshots(SS, CC, PP, T)
     OO = np.zeros((len(SS), OBS_SIZE))
-    _observe_cycle(SS, CC, PP, T, TT, len(SS), OO)  # fills OO
-    OO1 = np.zeros_like(OO)
     m = ctx.pick(100_000, 20_000)
+    OO1 = np.zeros_like(OO)
+    with _compiling("_rk4_cycle", "rk4_step"):
+        _rk4_cycle(SS, CC, PP, T, TT, XD0, 1)
+    with _compiling("_observe_cycle", "_observe"):
+        _observe_cycle(SS, CC, PP, T, TT, len(SS), OO)  # fills OO
+        _observe_cycle_nominal(SS, CC, PP, T, TT, 1, OO1)
     threads = numba.get_num_threads()
-    steps = [0]
-
-    def whole():
-        steps[0] = _fly_batch(packed, T, step_fn)
+    whole1, whole = _CompiledTimer(members), _CompiledTimer(members)
 
     t = best_of_interleaved(
         {
-            "whole1": _one_thread(whole),
+            "whole1": _one_thread(whole1),
             "whole": whole,
             "rk4": lambda: _rk4_cycle(SS, CC, PP, T, TT, XD0, m),
             "xdot": lambda: _xdot_cycle(SS, CC, PP, T, m),
@@ -861,7 +1005,11 @@ def step_cost(ctx: Context) -> list[Row]:
         ctx.pick(5, 3),
     )
     ns = 1e9 / m
+    steps = [whole1.steps]
     per_step = 1e9 / steps[0]
+    # the compiled flight only (batch.run's packing excluded), best of the repeats after the warm-up
+    t["whole1"] = _timing_of(whole1.samples[1:] or whole1.samples)
+    t["whole"] = _timing_of(whole.samples[1:] or whole.samples)
     step_ns = t["whole1"].best * per_step
     batch_ns = t["whole"].best * threads * per_step
     rk4_ns = t["rk4"].best * ns
@@ -892,7 +1040,7 @@ def step_cost(ctx: Context) -> list[Row]:
     rows = [
         timing_row(
             sec,
-            f"whole step: batch.fly_arrays, {len(packed)} dispersed {law.name} engagements, 1 thread",
+            f"whole step: batch.run's compiled flight, {len(packed)} dispersed {law.name} engagements, 1 thread",
             t["whole1"],
             per_step,
             "ns/step",
@@ -966,6 +1114,10 @@ def step_cost(ctx: Context) -> list[Row]:
         ),
     ]
     return rows
+
+
+def _timing_of(samples: list[float]) -> Timing:
+    return Timing(best=min(samples), median=float(np.median(samples)), repeats=len(samples), number=1)
 
 
 def _one_thread(fn):
