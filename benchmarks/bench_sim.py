@@ -727,7 +727,20 @@ def _snapshots(packed, T):
         dt = p.params[E.P_DT]
         for k0 in range(0, n, SNAPSHOT_EVERY):
             code = run(
-                step_fn, air_fn, S, C, p.params, T, p.law_params, LS, p.air_params, AS, M, k0, k0 + SNAPSHOT_EVERY, hist0
+                step_fn,
+                air_fn,
+                S,
+                C,
+                p.params,
+                T,
+                p.law_params,
+                LS,
+                p.air_params,
+                AS,
+                M,
+                k0,
+                k0 + SNAPSHOT_EVERY,
+                hist0,
             )
             if code != E.STATUS_RUNNING:
                 break
@@ -964,7 +977,9 @@ class _CompiledTimer:
         finally:
             B.fly_arrays = orig
         flown = res.metrics["flown_s"]
-        self.steps = int(sum(round(f / s.simulation.step_s) for f, s in zip(flown, self.scenarios) if f == f))
+        self.steps = int(
+            sum(round(f / s.simulation.step_s) for f, s in zip(flown, self.scenarios, strict=True) if f == f)
+        )
         self.samples.append(spent[0])
 
 
@@ -1231,7 +1246,9 @@ def jsbsim_reference(ctx: Context) -> tuple[float | None, str]:
     j = jsbsim_rates(ctx)
     if j is None:
         return None, f"jsbsim unavailable ({ctx.cache.get('jsbsim_error')})"
-    return j["rate"]["100"], f"one JSBSim {j['version']} process (bare F-16, 100 Hz, this run): {j['rate']['100']:,.0f} sim-s/s"
+    return j["rate"][
+        "100"
+    ], f"one JSBSim {j['version']} process (bare F-16, 100 Hz, this run): {j['rate']['100']:,.0f} sim-s/s"
 
 
 @register("jsbsim", "JSBSim bare F-16, 130 s at 100 Hz: sim-s per wall s vs the smigc engine")
@@ -1248,7 +1265,9 @@ def jsbsim_section(ctx: Context) -> list[Row]:
                 note=f"{ctx.cache['jsbsim_error']}; `pip install jsbsim`",
             )
         ]
-    duration, rounds, samples, best, rate, out = (j[k] for k in ("duration", "rounds", "samples", "best", "rate", "out"))
+    duration, rounds, samples, best, rate, out = (
+        j[k] for k in ("duration", "rounds", "samples", "best", "rate", "out")
+    )
     trimmed, call_s = j["trimmed"], j["call_s"]
 
     paper_rate = ctx.cache.get("paper_sim_rate")

@@ -12,10 +12,11 @@
   engagement of a 100,000-engagement batch without histories (goal <= 1 kB), measured in a
   fresh process (``memory_probe.py``).
 
-``--max-n N`` caps every batch size of these sections (a shared machine); ``--quick`` flies
-smaller batches. Members up to 10,000 are the run's shared list of sampled scenarios;
-larger batches sample their members on demand (:class:`memory_probe.LazyMembers`), since a
-list of 100,000 validated scenarios alone takes most of a gigabyte.
+``--max-n N`` caps the flown batch sizes of these sections (a shared machine; the memory
+probe, 2-s flights, keeps its N); ``--quick`` flies smaller batches. Members up to 10,000
+are the run's shared list of sampled scenarios; larger batches sample their members on
+demand (:class:`memory_probe.LazyMembers`), since a list of 100,000 validated scenarios
+alone takes most of a gigabyte.
 """
 
 from __future__ import annotations
@@ -37,8 +38,8 @@ import bench_sim  # noqa: F401  (imported first: its sections come before these 
 from bench_sim import (
     CpuMeter,
     _engagement_s,
-    _probed,
     _Probe,
+    _probed,
     dispersed_members,
     jsbsim_cpu_reference,
     jsbsim_reference,
@@ -56,9 +57,10 @@ E2E_GOAL_S = {2_000: 12.0, 10_000: 60.0}
 """Wall-time goals of the whole `smigc montecarlo` command."""
 SCALING_N = (100, 300, 1_000, 3_000, 10_000, 30_000, 100_000)
 SCALING_N_QUICK = (100, 300, 1_000)
-ONE_THREAD_MAX_N = 10_000
-"""The 1-thread curve stops here in a full run (above it the rate is flat and a 100,000
-batch on one core takes 20 min at the goal rate)."""
+ONE_THREAD_MAX_N = 3_000
+"""The 1-thread curve stops here in a full run: above a few thousand engagements the per-core
+rate is flat (the chunks are many and even), and 10,000 engagements on one core take 2 min
+at the goal rate, 100,000 take 20 min, on a machine shared with other work."""
 LIST_MAX_N = 10_000
 """Up to this N the members are the run's shared list; above, a LazyMembers sequence."""
 MEMORY_GOAL_B = 1024.0
@@ -245,7 +247,9 @@ def _timed_cli(cmd: list[str]) -> tuple[float, float]:
     return wall, _children_cpu() - cpu0
 
 
-@register("end_to_end", "`smigc montecarlo paper-dispersed --n N` fresh process: wall (<= 12 s at 2,000, <= 60 s at 10,000)")
+@register(
+    "end_to_end", "`smigc montecarlo paper-dispersed --n N` fresh process: wall (<= 12 s at 2,000, <= 60 s at 10,000)"
+)
 def end_to_end(ctx: Context) -> list[Row]:
     sec = "end_to_end"
     sizes = ctx.cap(list(ctx.pick((2_000, 10_000), (200,))))
@@ -330,7 +334,9 @@ def _plot(curve: dict, path: Path, ref: float | None, title: str) -> None:
     for i, (th, pts) in enumerate(sorted(curve["threads"].items())):
         ns = [p["n"] for p in pts]
         colour = f"C{i}"
-        ax.plot(ns, [p["rate"] for p in pts], marker="o", color=colour, label=f"{th} thread{'s' if th > 1 else ''}, wall")
+        ax.plot(
+            ns, [p["rate"] for p in pts], marker="o", color=colour, label=f"{th} thread{'s' if th > 1 else ''}, wall"
+        )
         ax.plot(
             ns,
             [p["eng_s"] / p["cpu_s"] * th for p in pts],
@@ -408,8 +414,10 @@ def scaling(ctx: Context) -> list[Row]:
         )
     ctx.cache["scaling_curve"] = curve
 
-    # Memory: a fresh process, members sampled on demand, N and N/10 for the slope.
-    n_mem = ctx.cap(ctx.pick(100_000, 10_000))
+    # Memory: a fresh process, members sampled on demand, N and N/10 for the slope. The
+    # engagements fly 2 s, so this costs the packing of N members (~1.5 ms each), and --max-n
+    # (which caps the flown batches) does not apply.
+    n_mem = ctx.pick(100_000, 10_000)
     small = max(n_mem // 10, 100)
     probes = {m: _memory_probe(ctx, m, top) for m in sorted({small, n_mem})}
     big = probes[n_mem]
