@@ -387,7 +387,11 @@ def scaling(ctx: Context) -> list[Row]:
             p = by[th].get(n)
             if p is None:
                 continue
-            note = _point_note(p) + f"; members: {p['members']}; RSS growth {p['rss_growth_b'] / 1e6:.1f} MB"
+            note = (
+                _point_note(p)
+                + f"; members: {p['members']}"
+                + (f"; RSS growth {p['rss_growth_b'] / 1e6:.1f} MB" if p["rss_growth_b"] == p["rss_growth_b"] else "")
+            )
             if th == top and top > 1 and n in by[1]:
                 note = f"speed-up over 1 thread {p['rate'] / by[1][n]['rate']:.2f}x; " + note
             rows.append(
