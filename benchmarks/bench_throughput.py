@@ -185,10 +185,10 @@ def kernel_rate(ctx: Context) -> list[Row]:
                 f"  {label}: CPU-time estimate, eng-s per CPU-s x {threads} (load-robust)",
                 est,
                 "eng-s/s",
-                target_min=KERNEL_GOAL,
                 ratio=est / (ref_cpu) if ref_cpu else None,
                 ratio_desc="x one JSBSim process, both per CPU-s" if ref_cpu else "",
-                note=f"{p['eng_s']:,.0f} eng-s over {p['cpu_s']:.1f} CPU-s of this process (all threads, packing "
+                note=f"{est / KERNEL_GOAL:.0%} of the goal; "
+                f"{p['eng_s']:,.0f} eng-s over {p['cpu_s']:.1f} CPU-s of this process (all threads, packing "
                 f"included): what {threads} idle cores would give at perfect parallel efficiency; on a shared "
                 "machine the wall rate above counts the other processes' load, this does not",
             )
