@@ -29,6 +29,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 from pathlib import Path
 
@@ -66,6 +67,14 @@ LIST_MAX_N = 10_000
 MEMORY_GOAL_B = 1024.0
 MEMORY_DURATION_S = 2.0
 LAWS = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}
+
+
+def _git_head() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True)
+        return out.stdout.strip() or "?"
+    except OSError:
+        return "?"
 
 
 def max_threads() -> int:
@@ -324,19 +333,22 @@ def _memory_probe(ctx: Context, n: int, threads: int) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def _plot(curve: dict, path: Path, ref: float | None, title: str) -> None:
+def _plot(curve: dict, path: Path, title: str) -> None:
+    """The scaling curve: wall rates (solid) and CPU-time estimates (dashed) over log N; the
+    right axis in units of one JSBSim process per CPU second (the load-robust reference)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    ref = curve.get("jsbsim_cpu_rate")
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=120)
-    for i, (th, pts) in enumerate(sorted(curve["threads"].items())):
+    for i, (th, pts) in enumerate(sorted(curve["threads"].items(), key=lambda kv: int(kv[0]))):
+        th = int(th)
         ns = [p["n"] for p in pts]
         colour = f"C{i}"
-        ax.plot(
-            ns, [p["rate"] for p in pts], marker="o", color=colour, label=f"{th} thread{'s' if th > 1 else ''}, wall"
-        )
+        plural = "s" if th > 1 else ""
+        ax.plot(ns, [p["rate"] for p in pts], marker="o", color=colour, label=f"{th} thread{plural}, wall")
         ax.plot(
             ns,
             [p["eng_s"] / p["cpu_s"] * th for p in pts],
@@ -344,24 +356,32 @@ def _plot(curve: dict, path: Path, ref: float | None, title: str) -> None:
             ls="--",
             color=colour,
             alpha=0.6,
-            label=f"{th} thread{'s' if th > 1 else ''}, per CPU-s x {th} (idle-machine estimate)",
+            label=f"{th} thread{plural}, per CPU-s x {th} (idle-machine estimate)",
         )
     ax.axhline(KERNEL_GOAL, color="tab:red", ls="--", lw=1, label="goal 21,700 (10,000 x 130 s in 60 s)")
-    if ref is not None:
-        ax.axhline(ref, color="0.4", ls=":", lw=1, label=f"one JSBSim process ({ref:,.0f})")
+    if ref:
+        ax.axhline(ref, color="0.4", ls=":", lw=1, label=f"one JSBSim process, per CPU-s ({ref:,.0f})")
     ax.set_xscale("log")
     ax.set_ylim(bottom=0)
     ax.set_xlabel("engagements per batch, N")
     ax.set_ylabel("engagement-s per wall s")
-    ax.set_title(title, fontsize=9)
+    ax.set_title("\n".join(textwrap.wrap(title, 110)), fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
-    if ref is not None:
+    if ref:
         sec = ax.secondary_yaxis("right", functions=(lambda y: y / ref, lambda x: x * ref))
-        sec.set_ylabel("x one JSBSim process")
+        sec.set_ylabel("x one JSBSim process (per CPU-s)")
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def replot(results_json: Path, png: Path) -> None:
+    """Draw the scaling curve of a results.json (a run with the ``scaling`` section) again."""
+    data = json.loads(Path(results_json).read_text())
+    rows = data["sections"]["scaling"]["rows"]
+    curve = next(r["extra"]["curve"] for r in rows if "curve" in r.get("extra", {}))
+    _plot(curve, png, curve.get("title", "smigc batch.run scaling"))
 
 
 @register("scaling", "kernel rate over N = 100 ... 100,000 on 1 and 2 threads (scaling.png); memory per engagement")
@@ -473,13 +493,14 @@ def scaling(ctx: Context) -> list[Row]:
     name = "scaling.png" if not ctx.quick else "scaling-quick.png"
     path = HERE / name
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-    _plot(
-        curve,
-        path,
-        ref,
-        f"smigc batch.run, paper-dispersed SMIGC, no histories{' (--quick)' if ctx.quick else ''}; "
-        f"load avg after {load} on {os.cpu_count()} cores",
+    curve["jsbsim_rate"] = ref
+    curve["jsbsim_cpu_rate"] = jsbsim_cpu_reference(ctx)
+    curve["title"] = (
+        f"smigc batch.run, paper-dispersed SMIGC, no histories{' (--quick)' if ctx.quick else ''}"
+        f"{f', N <= {ctx.max_n:,} (--max-n)' if ctx.max_n else ''}; git {_git_head()}; "
+        f"load avg after {load} on {os.cpu_count()} cores"
     )
+    _plot(curve, path, curve["title"])
     rows.append(
         Row(
             sec,
@@ -491,3 +512,10 @@ def scaling(ctx: Context) -> list[Row]:
         )
     )
     return rows
+
+
+if __name__ == "__main__":  # python benchmarks/bench_throughput.py --replot RESULTS.json [PNG]
+    if len(sys.argv) >= 3 and sys.argv[1] == "--replot":
+        replot(Path(sys.argv[2]), Path(sys.argv[3]) if len(sys.argv) > 3 else HERE / "scaling.png")
+    else:
+        sys.exit("usage: python benchmarks/bench_throughput.py --replot RESULTS.json [PNG]")

@@ -296,6 +296,7 @@ def main(argv: list[str] | None = None) -> int:
 
     ctx = Context(quick=args.quick, seed=args.seed, max_n=args.max_n)
     load_before = _loadavg()
+    head_at_start = _git("rev-parse", "--short", "HEAD")  # the tree may be committed to during a long run
     rows: list[Row] = []
     sections_out = {}
     failed = []
@@ -320,6 +321,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  done in {elapsed:.1f} s", file=sys.stderr, flush=True)
 
     facts = machine_facts()
+    if head_at_start and head_at_start != facts["git_commit"]:
+        facts["git_commit_at_end"] = facts["git_commit"]
+        facts["git_commit"] = head_at_start
     facts["loadavg_before"] = load_before
     facts["loadavg_after"] = _loadavg()
 
