@@ -307,6 +307,21 @@ def end_to_end(ctx: Context) -> list[Row]:
                     **_vs_jsbsim(ctx, rate),
                 )
             )
+            cores = os.cpu_count() or 1
+            ref_cpu = jsbsim_cpu_reference(ctx)
+            rows.append(
+                Row(
+                    sec,
+                    f"  CPU-time estimate: CPU of command + workers / {cores} cores (idle-machine wall, lower bound)",
+                    cpu / cores,
+                    "s",
+                    ratio=(eng_s / cpu) / ref_cpu if ref_cpu else None,
+                    ratio_desc="eng-s per CPU-s, x one JSBSim process per CPU-s" if ref_cpu else "",
+                    note=(f"{cpu / cores / goal:.0%} of the goal; " if goal else "")
+                    + f"{eng_s / cpu:,.0f} eng-s per CPU-s; the wall above counts the other processes' load, "
+                    "this does not (it assumes all cores busy all the time, so the real idle wall is longer)",
+                )
+            )
     return rows
 
 
