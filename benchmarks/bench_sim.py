@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import importlib
 import inspect
 import json
 import math
@@ -606,6 +607,10 @@ ENGINE_FUNCTIONS = {
         ("S", "cmd_surf", "throttle", "P", "T", "t", "dt", "work", "xd0"),
     ),
     "_observe": (
+        (
+            *("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
+            *("air", "vh", "vv"),
+        ),
         ("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed", "air"),
         ("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
     ),
@@ -630,6 +635,8 @@ ENGINE_CONSTANTS = (
     "P_AD",
     "P_DVMIN",
     "P_DVMAX",
+    "P_TGT_SPEED",
+    "P_TGT_GAMMA",
     "M_SIZE",
     "H_SIZE",
     "STATUS_RUNNING",
@@ -816,9 +823,19 @@ def _observe_no_air(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturb
     return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, np.zeros(1))
 
 
+@njit(cache=False, inline="always")
+def _observe_air_speeds(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
+    # the target's horizontal and vertical speeds, V cos(gamma), V sin(gamma), as run_steps passes them
+    vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
+    vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
+    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv)
+
+
+_OBSERVE_SPEEDS = (_params(getattr(E, "_observe", None)) or ())[-2:] == ("vh", "vv")
+"""The observation takes the target's speeds precomputed by the loop (the kernel work of issue 12)."""
 _PLANT = _plant_air if _HAS_AIR else _plant_no_air
 _RK4 = _rk4_air if _HAS_AIR else _rk4_no_air
-_OBSERVE = _observe_air if _HAS_AIR else _observe_no_air
+_OBSERVE = _observe_air_speeds if _OBSERVE_SPEEDS else _observe_air if _HAS_AIR else _observe_no_air
 """The engine's blocks as this tree's engine spells them (still air: a zero disturbance). The
 flown aircraft's derivative is the public kernels.xdot_scaled (what engine._plant_xdot wraps;
 its steady-wind term is zero in still air)."""
@@ -1034,7 +1051,10 @@ def step_cost(ctx: Context) -> list[Row]:
     law_ns = (t["law"].best - t["copy"].best) * ns
     n_rk4_plant = 3 if PP[0, E.P_ACTUATORS] > 0.5 else 4
     perturbed = bool(np.any(PP[:, E.P_AERO_SCALE : E.P_INERTIA_SCALE + 1] != 1.0))
-    n_obs_plant = 2 if perturbed else 1
+    # an engine whose observation evaluates the flown and the nominal model in one shared pass
+    # (laws.context.observe_pair_into) counts as one plant evaluation there
+    paired = hasattr(importlib.import_module("smigc.laws.context"), "observe_pair_into")
+    n_obs_plant = 2 if perturbed and not paired else 1
     rk4_plant_ns = n_rk4_plant * xdot_ns
     rest_ns = step_ns - rk4_ns - obs_ns - law_ns
     dt = members[0].simulation.step_s
@@ -1091,20 +1111,22 @@ def step_cost(ctx: Context) -> list[Row]:
             note=f"engine.rk4_step {rk4_ns:.0f} ns (best of {t['rk4'].repeats}) - the plant evaluations",
         ),
         part(
-            "  observation: engine._observe (observe_into + checks)",
+            "  observation: engine._observe (observation + checks)",
             obs_ns,
             note=f"includes {n_obs_plant} plant evaluation(s) ({n_obs_plant * xdot_ns:.0f} ns): "
             + (
-                "the flown (perturbed) aircraft's for the truth and the nominal one the law observes"
+                "one shared pass for the flown (perturbed) aircraft's truth and the nominal model the law observes"
+                if perturbed and paired
+                else "the flown (perturbed) aircraft's for the truth and the nominal one the law observes"
                 if perturbed
                 else "one for truth and observation alike"
             )
             + "; plus wind axes, LOS, C_L,alpha, B_f",
         ),
         part(
-            "    of which the second pass (model error on: truth and law's view differ)",
+            "    of which model error (truth and the law's nominal view differ)",
             obs_ns - obs1_ns,
-            note=f"observation block - the same block told the model is nominal ({obs1_ns:.0f} ns, one pass); "
+            note=f"observation block - the same block told the model is nominal ({obs1_ns:.0f} ns); "
             f"a plant evaluation alone is {xdot_ns:.0f} ns",
         ),
         part(
