@@ -173,6 +173,68 @@ def section(ctx: Context) -> list[Row]:
     ]
 
 
+def _paper_scenarios() -> dict:
+    """The paper scenario in still air, in steady wind, and in moderate Dryden and von Kármán
+    turbulence (defaults otherwise: rotary gusts on, the block every 2 steps)."""
+    from smigc.scenario import load_scenario
+
+    paper = load_scenario("paper")
+    data = paper.model_dump(mode="json")
+
+    def variant(**sections):
+        from smigc.scenario import scenario_from_dict
+
+        return scenario_from_dict({**data, **sections})
+
+    return {
+        "still air": paper,
+        "steady wind 10 m/s": variant(wind={"speed_mps": 10.0, "from_deg": 30.0}),
+        "Dryden, moderate": variant(turbulence={"model": "dryden", "intensity": "moderate", "seed": 1}),
+        "von Karman, moderate": variant(turbulence={"model": "von-karman", "intensity": "moderate", "seed": 1}),
+    }
+
+
+def real_air_cost(ctx: Context) -> list[Row]:
+    """The paper run (130 s, SMIGC, history off) per case, thread CPU time, interleaved rounds:
+    what turbulence costs a whole engine step (issue goal: <= 1.15 x still air)."""
+    from smigc.sim import simulate
+
+    cases = _paper_scenarios()
+    for sc in cases.values():
+        simulate(sc, record_history=False)  # compile / load each block once
+    fns = {name: (lambda sc=sc: simulate(sc, record_history=False)) for name, sc in cases.items()}
+    t = _best_cpu_interleaved(fns, ctx.pick(15, 5))
+    still = t["still air"].best
+    steps = cases["still air"].simulation.duration_s / cases["still air"].simulation.step_s
+    rows = []
+    for name, timing in t.items():
+        rows.append(
+            timing_row(
+                "real_air_cost",
+                f"paper run, {name} (thread CPU)",
+                timing,
+                1e3,
+                "ms/run",
+                ratio=timing.best / still,
+                ratio_desc="/ still air",
+                note=f"{(timing.best - still) / steps * 1e9:+.0f} ns per step against still air",
+            )
+        )
+        if name.startswith(("Dryden", "von")):
+            rows.append(
+                Row(
+                    "real_air_cost",
+                    f"  {name} / still air (the goal)",
+                    timing.best / still,
+                    "x",
+                    median=timing.median / t["still air"].median,
+                    repeats=timing.repeats,
+                    target=1.15,
+                )
+            )
+    return rows
+
+
 # To add this section to ``benchmarks/run.py`` (which imports every bench_*.py), uncomment:
 # from harness import register
 # register("air_step_ns", "ns per smigc.air air_step, turbulence on/off, against the RK4 plant")(section)

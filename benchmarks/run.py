@@ -77,6 +77,16 @@ def fingerprint_files() -> list[str]:
 OPT_IN_SECTIONS = {
     "bench_air": ("air_step_ns", "ns per smigc.air air_step, turbulence on/off, against the RK4 plant"),
 }
+EXTRA_SECTIONS = {
+    "bench_air": (
+        (
+            "real_air_cost",
+            "paper run in wind and Dryden / von Karman turbulence vs still air (<= 1.15)",
+            "real_air_cost",
+        ),
+    ),
+}
+"""Further sections a module defines as plain functions: module -> ((name, description, function), ...)."""
 """Modules that define ``section(ctx)`` but leave its registration to the runner:
 module -> (section name, description). Registered after the F-16 derivative sections."""
 
@@ -98,6 +108,11 @@ def load_sections() -> None:
             items = {n: SECTIONS[n] for n in order}
             SECTIONS.clear()
             SECTIONS.update(items)
+    for module_name, extras in EXTRA_SECTIONS.items():
+        module = sys.modules.get(module_name)
+        for name, description, fn_name in extras:
+            if module is not None and hasattr(module, fn_name) and name not in SECTIONS:
+                register(name, description)(getattr(module, fn_name))
 
 
 def _cpu_model() -> str:
