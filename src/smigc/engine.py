@@ -308,7 +308,7 @@ def _target_speeds(P):
     return P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA]), P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA])
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, inline="always")
 def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv):
     """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s)."""
     tmp = work[4]
