@@ -183,6 +183,40 @@ def test_coefficients_refresh_when_speed_or_altitude_change():
     assert state[ak.S_REFRESHES] == 50
 
 
+@pytest.mark.parametrize("model", ["dryden", "von-karman"])
+def test_speed_refresh_equals_a_full_refresh(model):
+    """A speed-only refresh (Φ and Q_d carried along the distance flown per update) gives the
+    coefficients a full refresh computes at the new airspeed, to round-off, also after a
+    climb of 40 refreshes up and 20 down; a wrong scaling with V would be off by ~1 %."""
+    params = turbulence(model=model, intensity="moderate", seed=3)
+    full = initial_state(params)
+    ak.refresh(params, full, 500.0, 3000.0)
+    carried = full.copy()
+    v = 500.0
+    for step in range(60):
+        v *= 1.011 if step < 40 else 0.985
+        ak.refresh_speed(params, carried, v)
+        fresh = full.copy()
+        ak.refresh(params, fresh, v, 3000.0)
+        for chain in range(ak.N_CHAINS):
+            base = ak.S_CHAIN0 + chain * ak.CHAIN_STRIDE
+            coefficients = slice(base + ak.C_PHI, base + ak.C_LIN)  # Φ, then G (the Cholesky factor of Q_d)
+            scale = np.abs(fresh[coefficients]).max()
+            assert np.abs(carried[coefficients] - fresh[coefficients]).max() <= 1e-11 * max(scale, 1e-300)
+    assert carried[ak.S_V_FPS] == v
+
+
+def test_speed_changes_alone_take_the_speed_refresh():
+    """At constant altitude only the airspeed moves: every refresh after the first is a speed refresh."""
+    params = turbulence(model="dryden", intensity="moderate", seed=4)
+    state = initial_state(params)
+    out = np.empty(AIR_OUT_SIZE)
+    air_step(params, state, 0, 0.0, 3000.0, 500.0, 0.0, out)
+    assert ak._refresh_needed(params, state, 500.0 * 1.02, 3000.0) == ak.REFRESH_SPEED
+    assert ak._refresh_needed(params, state, 500.0 * 1.001, 3000.0) == ak.REFRESH_NONE
+    assert ak._refresh_needed(params, state, 500.0, 9000.0) == ak.REFRESH_FULL
+
+
 def test_variance_holds_while_the_airspeed_varies():
     """V swept 350..650 ft/s (period 20 s, ~20 refreshes per 1000 steps): σ_w stays the standard's.
 

@@ -55,7 +55,7 @@ import math
 import numpy as np
 from numba import njit
 
-from smigc.air.discretise import MAX_ORDER, _add_congruence, _discretise, _square, cholesky_psd
+from smigc.air.discretise import MAX_ORDER, _add_congruence, _discretise, _matmul, _square, cholesky_psd
 from smigc.air.milspec import sigma_length_fps_ft
 from smigc.rng import normal_draw
 
@@ -450,30 +450,92 @@ def _draws(seed, k, channel0, state, out):
     return total
 
 
+REFRESH_NONE, REFRESH_SPEED, REFRESH_FULL = 0, 1, 2
+
+
 @njit(cache=_CACHE)
-def _needs_refresh(params, state, airspeed_fps, altitude_ft):
-    """Whether the coefficients are stale: the airspeed, or σ or L, moved by the tolerance.
+def _refresh_needed(params, state, airspeed_fps, altitude_ft):
+    """Which refresh the coefficients need: REFRESH_FULL when σ or L moved by the tolerance,
+    REFRESH_SPEED when only the airspeed did, REFRESH_NONE otherwise.
 
     σ and L are only recomputed (about 10 ns) once the altitude has moved by ``tol`` of itself
-    (floor 100 ft) since the last comparison, so steady flight costs two comparisons a step.
+    (floor 100 ft) since the last comparison, so steady flight costs a few comparisons a step.
     """
     tol = params[P_REFRESH_TOL]
+    if params[P_TURB_INTENSITY] != 0.0:
+        h0 = state[S_ALT_FT]
+        if abs(altitude_ft - h0) >= tol * max(h0, ALT_REFRESH_FLOOR_FT):
+            state[S_ALT_FT] = altitude_ft
+            sl = state[S_SIGMA_LENGTH_NOW : S_SIGMA_LENGTH_NOW + 6]
+            sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
+            for i in range(6):
+                cached = state[S_SIGMA_LENGTH + i]
+                if abs(sl[i] - cached) >= tol * max(cached, 1e-3):
+                    return REFRESH_FULL
     v0 = state[S_V_FPS]
     if abs(airspeed_fps - v0) >= tol * v0:
-        return True
-    if params[P_TURB_INTENSITY] == 0.0:
-        return False
-    h0 = state[S_ALT_FT]
-    if abs(altitude_ft - h0) < tol * max(h0, ALT_REFRESH_FLOOR_FT):
-        return False
-    state[S_ALT_FT] = altitude_ft
-    sl = state[S_SIGMA_LENGTH_NOW : S_SIGMA_LENGTH_NOW + 6]
-    sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
-    for i in range(6):
-        cached = state[S_SIGMA_LENGTH + i]
-        if abs(sl[i] - cached) >= tol * max(cached, 1e-3):
-            return True
-    return False
+        return REFRESH_SPEED
+    return REFRESH_NONE
+
+
+@njit(cache=_CACHE)
+def refresh_speed(params, state, airspeed_fps):
+    """The coefficients at a new airspeed (ft/s) from the stored ones, σ and L unchanged.
+
+    Every chain's A is V times a matrix of σ and L alone and its B is √V times one (the time
+    scales are L/V and b/V), so Φ and Q_d depend on V Δt only: the distance flown in an update.
+    From V0 to V1 that distance grows by δ = (V1 - V0) Δt, and with E = e^{A1 δ'} and
+    Q_inc = Q_d(δ') over δ' = Δt (1 - V0/V1) (the same distance at V1; negative when slowing),
+    exactly Φ1 = E Φ0 and Q1 = Q_inc + E Q0 Eᵀ (Q(s + δ) = Q(δ) + Φ(δ) Q(s) Φ(δ)ᵀ). ‖A1 δ'‖ is
+    the tolerance times ‖A1 Δt‖: a short series with no squarings, against a full refresh's.
+    """
+    mats = np.empty((12, MAX_ORDER, MAX_ORDER))
+    vecs = np.empty((4, MAX_ORDER))
+    a = np.empty((30, MAX_ORDER))
+    A, E, Qi, Q0, P0, W, Q1, G = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5], mats[6], mats[7]
+    B, c_lin, c_ang = vecs[0], vecs[1], vecs[2]
+    sl = state[S_SIGMA_LENGTH : S_SIGMA_LENGTH + 6]
+    v0 = state[S_V_FPS]
+    dt_inc = params[P_STEP_S] * (1.0 - v0 / airspeed_fps)
+    for chain in range(N_CHAINS):
+        base = S_CHAIN0 + chain * CHAIN_STRIDE
+        n = int(state[base + C_ORDER])
+        if n == 0:
+            continue
+        _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl)
+        for i in range(MAX_ORDER):
+            for j in range(MAX_ORDER):
+                E[i, j] = 0.0
+                Qi[i, j] = 0.0
+                G[i, j] = 0.0
+        _discretise(A, B, n, dt_inc, E, Qi, mats[8:12], a)
+        for i in range(n):
+            for j in range(n):
+                acc = 0.0
+                for m in range(n):
+                    acc += state[base + C_G + i * MAX_ORDER + m] * state[base + C_G + j * MAX_ORDER + m]
+                Q0[i, j] = acc
+                P0[i, j] = state[base + C_PHI + i * MAX_ORDER + j]
+        _matmul(E, Q0, n, W)
+        for i in range(n):
+            for j in range(n):
+                acc = Qi[i, j]
+                for m in range(n):
+                    acc += W[i, m] * E[j, m]
+                Q1[i, j] = acc
+        for i in range(n):
+            for j in range(i + 1, n):
+                sym = 0.5 * (Q1[i, j] + Q1[j, i])
+                Q1[i, j] = sym
+                Q1[j, i] = sym
+        _matmul(E, P0, n, W)
+        cholesky_psd(Q1, n, G)
+        for i in range(n):
+            for j in range(n):
+                state[base + C_PHI + i * MAX_ORDER + j] = W[i, j]
+                state[base + C_G + i * MAX_ORDER + j] = G[i, j]
+    state[S_V_FPS] = airspeed_fps
+    state[S_REFRESHES] += 1.0
 
 
 @njit(cache=_CACHE, inline="always")
@@ -483,8 +545,12 @@ def _turbulence(params, state, k, altitude_ft, airspeed_fps, out):
         refresh(params, state, V, altitude_ft)
         _stationary_start(params, state, k)
         state[S_FRESH] = 0.0
-    elif _needs_refresh(params, state, V, altitude_ft):
-        refresh(params, state, V, altitude_ft)
+    else:
+        kind = _refresh_needed(params, state, V, altitude_ft)
+        if kind == REFRESH_FULL:
+            refresh(params, state, V, altitude_ft)
+        elif kind == REFRESH_SPEED:
+            refresh_speed(params, state, V)
     e = S_SCRATCH
     _draws_into_state(np.int64(params[P_TURB_SEED]), k, state)
     j0 = 0
