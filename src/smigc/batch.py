@@ -100,7 +100,10 @@ def run(
     Parameters
     ----------
     scenarios
-        Validated scenarios; they may differ in everything (durations and steps too).
+        Validated scenarios; they may differ in everything (durations and steps too). Any
+        sequence works (``len`` and indexing): the batch reads SUB_BATCH of them at a time, so
+        a lazy sequence that builds each scenario on demand keeps a batch of 10^5 at ~300 bytes
+        an engagement (a list of validated scenarios costs ~6 kB each).
     controller
         Override every scenario's law (a name, ``module:Class``, a Law class or instance).
     histories
