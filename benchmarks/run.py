@@ -75,10 +75,8 @@ def fingerprint_files() -> list[str]:
 
 
 OPT_IN_SECTIONS = {
-    "bench_air": ("air_step_ns", "ns per smigc.air air_step, turbulence on/off, against the RK4 plant"),
-}
-EXTRA_SECTIONS = {
     "bench_air": (
+        ("air_step_ns", "ns per smigc.air air_step, turbulence on/off, against the RK4 plant", "section"),
         (
             "real_air_cost",
             "paper run in wind and Dryden / von Karman turbulence vs still air (<= 1.15)",
@@ -86,33 +84,34 @@ EXTRA_SECTIONS = {
         ),
     ),
 }
-"""Further sections a module defines as plain functions: module -> ((name, description, function), ...)."""
-"""Modules that define ``section(ctx)`` but leave its registration to the runner:
-module -> (section name, description). Registered after the F-16 derivative sections."""
+"""Modules that define section functions but leave their registration to the runner:
+module -> ((section name, description, function name), ...). Registered, in that order,
+after the F-16 derivative sections."""
 
 
 def load_sections() -> None:
     for path in sorted(HERE.glob("bench_*.py")):
         importlib.import_module(path.stem)
-    for module_name, (name, description) in OPT_IN_SECTIONS.items():
+    for module_name, sections in OPT_IN_SECTIONS.items():
         module = sys.modules.get(module_name)
-        if module is not None and hasattr(module, "section") and name not in SECTIONS:
-            register(name, description)(module.section)
+        for name, description, fn_name in sections:
+            if module is None or not hasattr(module, fn_name) or name in SECTIONS:
+                continue
+            register(name, description)(getattr(module, fn_name))
             order = list(SECTIONS)
             order.remove(name)
             after = max(
-                (order.index(n) for n in ("derivative_ns", "python_batch_100k", "numpy_reference") if n in order),
+                (
+                    order.index(n)
+                    for n in ("derivative_ns", "python_batch_100k", "numpy_reference", "air_step_ns")
+                    if n in order
+                ),
                 default=len(order) - 1,
             )
             order.insert(after + 1, name)
             items = {n: SECTIONS[n] for n in order}
             SECTIONS.clear()
             SECTIONS.update(items)
-    for module_name, extras in EXTRA_SECTIONS.items():
-        module = sys.modules.get(module_name)
-        for name, description, fn_name in extras:
-            if module is not None and hasattr(module, fn_name) and name not in SECTIONS:
-                register(name, description)(getattr(module, fn_name))
 
 
 def _cpu_model() -> str:

@@ -37,7 +37,7 @@ from smigc.laws.interface import DIAG_SIZE, LAW_FUNCTION, TABLES_TYPE
 from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.laws.range_keeper import range_keeper_throttle
 from smigc.rng import noise_normal  # noqa: F401  (re-exported for tests)
-from smigc.targets import target_derivative_trig
+from smigc.targets import target_derivative
 
 _CACHE = True
 
@@ -338,7 +338,7 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv):
         if tmp[S_TGT + 3] != heading:
             heading = tmp[S_TGT + 3]
             c_head, s_head = math.cos(heading), math.sin(heading)
-        target_derivative_trig(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
+        target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
     k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
     for i in range(n):
         S[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])

@@ -31,34 +31,16 @@ def target_turn_rate(kind, turn_rate, start_s, period_s, t, active):
 
 
 @njit(cache=_CACHE, inline="always")
-def target_derivative(target, speed_horizontal, speed_vertical, kind, turn_rate, start_s, period_s, t, active, out):
-    """d/dt of the target state (north, east, altitude, heading) into ``out``.
-
-    ``speed_horizontal`` = V cos(gamma) and ``speed_vertical`` = V sin(gamma) in the length
-    unit of ``target`` per second (the flight-path angle is constant, so the integrator
-    evaluates them once per step); angles in rad.
-    """
-    target_derivative_trig(
-        math.cos(target[3]),
-        math.sin(target[3]),
-        speed_horizontal,
-        speed_vertical,
-        kind,
-        turn_rate,
-        start_s,
-        period_s,
-        t,
-        active,
-        out,
-    )
-
-
-@njit(cache=_CACHE, inline="always")
-def target_derivative_trig(
+def target_derivative(
     cos_heading, sin_heading, speed_horizontal, speed_vertical, kind, turn_rate, start_s, period_s, t, active, out
 ):
-    """:func:`target_derivative` from the cosine and sine of the target's heading (which
-    the integrator reuses between stages that share the heading)."""
+    """d/dt of the target state (north, east, altitude, heading) into ``out``.
+
+    ``cos_heading``, ``sin_heading`` are those of the state's heading (the integrator reuses
+    them between stages that share it); ``speed_horizontal`` = V cos(gamma) and
+    ``speed_vertical`` = V sin(gamma) in the state's length unit per second (the flight-path
+    angle is constant, so they are evaluated once per run); angles in rad.
+    """
     out[0] = speed_horizontal * cos_heading
     out[1] = speed_horizontal * sin_heading
     out[2] = speed_vertical

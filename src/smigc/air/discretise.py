@@ -28,8 +28,8 @@ def _matmul(X, Y, n, Z):
 
 
 @njit(cache=_CACHE, inline="always")
-def _add_congruence(F, Q, n, W, Z):
-    """Q ← Q + F Q Fᵀ on the leading n×n blocks (W, Z work)."""
+def _congruence(F, Q, n, W, Z):
+    """Z = F Q Fᵀ on the leading n×n blocks (W work; Z distinct from F and Q)."""
     _matmul(F, Q, n, W)
     for i in range(n):
         for j in range(n):
@@ -37,9 +37,25 @@ def _add_congruence(F, Q, n, W, Z):
             for m in range(n):
                 acc += W[i, m] * F[j, m]
             Z[i, j] = acc
+
+
+@njit(cache=_CACHE, inline="always")
+def _add_congruence(F, Q, n, W, Z):
+    """Q ← Q + F Q Fᵀ on the leading n×n blocks (W, Z work)."""
+    _congruence(F, Q, n, W, Z)
     for i in range(n):
         for j in range(n):
             Q[i, j] += Z[i, j]
+
+
+@njit(cache=_CACHE, inline="always")
+def symmetrize(Q, n):
+    """Q ← (Q + Qᵀ) / 2 on the leading n×n block (round-off in a covariance's two halves)."""
+    for r in range(n):
+        for q in range(r + 1, n):
+            sym = 0.5 * (Q[r, q] + Q[q, r])
+            Q[r, q] = sym
+            Q[q, r] = sym
 
 
 @njit(cache=_CACHE, inline="always")
@@ -143,11 +159,7 @@ def _discretise(A, B, n, dt, Phi, Qd, work, a):
     for _ in range(squarings):
         _add_congruence(Phi, Qd, n, W, Z)
         _square(Phi, n, W)
-    for r in range(n):
-        for q in range(r + 1, n):
-            sym = 0.5 * (Qd[r, q] + Qd[q, r])
-            Qd[r, q] = sym
-            Qd[q, r] = sym
+    symmetrize(Qd, n)
 
 
 @njit(cache=_CACHE)

@@ -55,7 +55,16 @@ import math
 import numpy as np
 from numba import njit
 
-from smigc.air.discretise import MAX_ORDER, _add_congruence, _discretise, _matmul, _square, cholesky_psd
+from smigc.air.discretise import (
+    MAX_ORDER,
+    _add_congruence,
+    _congruence,
+    _discretise,
+    _matmul,
+    _square,
+    cholesky_psd,
+    symmetrize,
+)
 from smigc.air.milspec import sigma_length_fps_ft
 from smigc.rng import normal_draw
 
@@ -396,6 +405,19 @@ def refresh(params, state, airspeed_fps, altitude_ft):
     state[S_REFRESHES] += 1.0
 
 
+@njit(cache=_CACHE, inline="always")
+def _load_chain(state, base, n, Phi, Q):
+    """A chain's stored Φ and its step-noise covariance Q_d = G Gᵀ (from the stored Cholesky
+    factor G) into the leading n×n blocks of ``Phi`` and ``Q``."""
+    for i in range(n):
+        for j in range(n):
+            Phi[i, j] = state[base + C_PHI + i * MAX_ORDER + j]
+            acc = 0.0
+            for m in range(n):
+                acc += state[base + C_G + i * MAX_ORDER + m] * state[base + C_G + j * MAX_ORDER + m]
+            Q[i, j] = acc
+
+
 @njit(cache=_CACHE)
 def _stationary_start(params, state, k):
     """Draw every chain's state from its stationary covariance P = Σ_m Φ^m Q_d Φ^mᵀ (by doubling)."""
@@ -410,13 +432,7 @@ def _stationary_start(params, state, k):
     for chain in range(N_CHAINS):
         base = S_CHAIN0 + chain * CHAIN_STRIDE
         n = int(state[base + C_ORDER])
-        for i in range(n):
-            for j in range(n):
-                F[i, j] = state[base + C_PHI + i * MAX_ORDER + j]
-                acc = 0.0
-                for m in range(n):
-                    acc += state[base + C_G + i * MAX_ORDER + m] * state[base + C_G + j * MAX_ORDER + m]
-                P[i, j] = acc
+        _load_chain(state, base, n, F, P)
         for _ in range(80):
             _add_congruence(F, P, n, W, Z)
             _square(F, n, W)
@@ -509,25 +525,12 @@ def refresh_speed(params, state, airspeed_fps):
                 Qi[i, j] = 0.0
                 G[i, j] = 0.0
         _discretise(A, B, n, dt_inc, E, Qi, mats[8:12], a)
+        _load_chain(state, base, n, P0, Q0)
+        _congruence(E, Q0, n, W, Q1)
         for i in range(n):
             for j in range(n):
-                acc = 0.0
-                for m in range(n):
-                    acc += state[base + C_G + i * MAX_ORDER + m] * state[base + C_G + j * MAX_ORDER + m]
-                Q0[i, j] = acc
-                P0[i, j] = state[base + C_PHI + i * MAX_ORDER + j]
-        _matmul(E, Q0, n, W)
-        for i in range(n):
-            for j in range(n):
-                acc = Qi[i, j]
-                for m in range(n):
-                    acc += W[i, m] * E[j, m]
-                Q1[i, j] = acc
-        for i in range(n):
-            for j in range(i + 1, n):
-                sym = 0.5 * (Q1[i, j] + Q1[j, i])
-                Q1[i, j] = sym
-                Q1[j, i] = sym
+                Q1[i, j] += Qi[i, j]
+        symmetrize(Q1, n)
         _matmul(E, P0, n, W)
         cholesky_psd(Q1, n, G)
         for i in range(n):
