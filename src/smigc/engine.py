@@ -558,20 +558,47 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
     ``hist`` is (rows, H_SIZE); row k is written when it has more than k rows. The
     metrics ``M`` record the status and stop time when a stop condition is met.
     """
+    if S.shape[0] != S_SIZE:
+        raise ValueError("run_steps: the state vector S must have S_SIZE elements")
+    return _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, np.empty(SCRATCH_SIZE))
+
+
+SCRATCH_SIZE = 3 + kernels.AIR_SIZE + 5 * S_SIZE + 3 * 13 + 2 * OBS_SIZE
+"""Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
+five stage vectors, the truth's and the observation's derivatives, the sensed state, and the
+truth and the observation."""
+
+
+@njit(cache=_CACHE, nogil=True, _nrt=False)
+def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
+    """:func:`run_steps` given its scratch ``W`` (:data:`SCRATCH_SIZE`).
+
+    Compiled without numba's reference counting (``_nrt=False``): every array the loop
+    touches is an argument or a view of one, alive for the whole call, so the atomic
+    increments and decrements numba would wrap around each view (about 110 pairs a step,
+    13 % of the step) are pure cost. Allocation is impossible here, which is why the scratch
+    comes from the caller. Callees compiled on their own (the law, the air block, the
+    metrics) keep their own reference counting.
+    """
     n_steps, dt = int(P[P_N_STEPS]), P[P_DT]
     latency, sample, air_every = int(P[P_LATENCY_STEPS]), int(P[P_SAMPLE_STEPS]), int(P[P_AIR_STEPS])
     actuators = P[P_ACTUATORS] > 0.5
     noisy = sensors.has_noise(P[P_SENSORS:])
     perturbed = not (P[P_AERO_SCALE] == P[P_CONTROL_SCALE] == P[P_MASS_SCALE] == P[P_INERTIA_SCALE] == 1.0)
-    surf_cmd, air = np.empty(3), np.zeros(kernels.AIR_SIZE)
+    surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
+    for i in range(kernels.AIR_SIZE):
+        air[i] = 0.0
     cmd, diag = C[C_CMD : C_CMD + 3], C[C_DIAG : C_DIAG + DIAG_SIZE]
-    work = np.empty((5, S.shape[0]))
-    xd_truth, xd_obs, x_meas = np.empty(13), np.empty(13), np.empty(13)
-    truth = np.empty(OBS_SIZE)
-    obs = np.empty(OBS_SIZE) if (noisy or perturbed) else truth
+    o = 3 + kernels.AIR_SIZE
+    work = W[o : o + 5 * S_SIZE].reshape((5, S_SIZE))
+    o += 5 * S_SIZE
+    xd_truth, xd_obs, x_meas = W[o : o + 13], W[o + 13 : o + 26], W[o + 26 : o + 39]
+    o += 39
+    truth = W[o : o + OBS_SIZE]
+    obs = W[o + OBS_SIZE : o + 2 * OBS_SIZE] if (noisy or perturbed) else truth
     # RK4's first stage reuses the truth's derivative of the flown aircraft at the step
     # start (the surfaces do not jump there when the actuators are on).
-    first_stage = xd_truth if actuators else np.empty(0)
+    first_stage = xd_truth if actuators else xd_truth[:0]
     vh, vv = _target_speeds(P)
     air_on = AP.shape[0] > 1  # still air: the disturbance stays zero and the block never runs
     air_phase, sample_phase = k0 % air_every, k0 % sample
@@ -602,7 +629,8 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
         surf_cmd[1] = clip(cmd[0], -POSITION_LIMITS[1], POSITION_LIMITS[1])
         surf_cmd[2] = clip(cmd[2], -POSITION_LIMITS[2], POSITION_LIMITS[2])
         if not actuators:
-            S[S_SURF : S_SURF + 3] = surf_cmd
+            for i in range(3):
+                S[S_SURF + i] = surf_cmd[i]
         _update_metrics(M, t, truth, S, surf_cmd, P)
         if k < hist.shape[0]:
             _record(hist[k], t, S, truth, xd_truth, surf_cmd, throttle, diag, air)

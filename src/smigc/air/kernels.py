@@ -67,6 +67,7 @@ from smigc.air.discretise import (
 )
 from smigc.air.milspec import sigma_length_fps_ft
 from smigc.rng import normal_draw
+from smigc.stack import stack_array
 
 _CACHE = True
 
@@ -382,13 +383,30 @@ def _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl):
     return n + 1
 
 
-@njit(cache=_CACHE)
+_MAT = MAX_ORDER * MAX_ORDER
+_MATS_8, _MATS_12 = 8 * _MAT, 12 * _MAT
+_VECS_4 = 4 * MAX_ORDER
+_SERIES = 30 * MAX_ORDER
+_START_DRAWS = N_CHAINS * MAX_ORDER + 1
+"""Sizes of the refreshes' stack scratch (:func:`smigc.stack.stack_array`): the block runs without
+numba's reference counting, so nothing in it allocates."""
+
+
+@njit(cache=_CACHE, inline="always")
+def _zeroed(a):
+    """``a`` filled with zeros (returns it, for stack arrays)."""
+    for i in range(a.shape[0]):
+        a[i] = 0.0
+    return a
+
+
+@njit(cache=_CACHE, _nrt=False)
 def refresh(params, state, airspeed_fps, altitude_ft):
     """Recompute every chain's exact discrete coefficients at this airspeed (ft/s) and altitude (ft)."""
-    mats = np.empty((8, MAX_ORDER, MAX_ORDER))
-    vecs = np.empty((4, MAX_ORDER))
-    a = np.empty((30, MAX_ORDER))
-    sl = np.empty(6)
+    mats = stack_array(_MATS_8).reshape((8, MAX_ORDER, MAX_ORDER))
+    vecs = stack_array(_VECS_4).reshape((4, MAX_ORDER))
+    a = stack_array(_SERIES).reshape((30, MAX_ORDER))
+    sl = stack_array(6)
     A = mats[0]
     B, c_lin, c_ang = vecs[0], vecs[1], vecs[2]
     dt = params[P_STEP_S]
@@ -418,15 +436,15 @@ def _load_chain(state, base, n, Phi, Q):
             Q[i, j] = acc
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, _nrt=False)
 def _stationary_start(params, state, k):
     """Draw every chain's state from its stationary covariance P = Σ_m Φ^m Q_d Φ^mᵀ (by doubling)."""
-    F = np.zeros((MAX_ORDER, MAX_ORDER))
-    P = np.zeros((MAX_ORDER, MAX_ORDER))
-    W = np.empty((MAX_ORDER, MAX_ORDER))
-    Z = np.empty((MAX_ORDER, MAX_ORDER))
-    Gs = np.zeros((MAX_ORDER, MAX_ORDER))
-    draws = np.empty(N_CHAINS * MAX_ORDER + 1)
+    F = _zeroed(stack_array(_MAT)).reshape((MAX_ORDER, MAX_ORDER))
+    P = _zeroed(stack_array(_MAT)).reshape((MAX_ORDER, MAX_ORDER))
+    W = stack_array(_MAT).reshape((MAX_ORDER, MAX_ORDER))
+    Z = stack_array(_MAT).reshape((MAX_ORDER, MAX_ORDER))
+    Gs = _zeroed(stack_array(_MAT)).reshape((MAX_ORDER, MAX_ORDER))
+    draws = stack_array(_START_DRAWS)
     _draws(np.int64(params[P_TURB_SEED]), k, START_CHANNEL_OFFSET, state, draws)
     j0 = 0
     for chain in range(N_CHAINS):
@@ -469,7 +487,7 @@ def _draws(seed, k, channel0, state, out):
 REFRESH_NONE, REFRESH_SPEED, REFRESH_FULL = 0, 1, 2
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, _nrt=False)
 def _refresh_needed(params, state, airspeed_fps, altitude_ft):
     """Which refresh the coefficients need: REFRESH_FULL when σ or L moved by the tolerance,
     REFRESH_SPEED when only the airspeed did, REFRESH_NONE otherwise.
@@ -494,7 +512,7 @@ def _refresh_needed(params, state, airspeed_fps, altitude_ft):
     return REFRESH_NONE
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, _nrt=False)
 def refresh_speed(params, state, airspeed_fps):
     """The coefficients at a new airspeed (ft/s) from the stored ones, σ and L unchanged.
 
@@ -505,9 +523,9 @@ def refresh_speed(params, state, airspeed_fps):
     exactly Φ1 = E Φ0 and Q1 = Q_inc + E Q0 Eᵀ (Q(s + δ) = Q(δ) + Φ(δ) Q(s) Φ(δ)ᵀ). ‖A1 δ'‖ is
     the tolerance times ‖A1 Δt‖: a short series with no squarings, against a full refresh's.
     """
-    mats = np.empty((12, MAX_ORDER, MAX_ORDER))
-    vecs = np.empty((4, MAX_ORDER))
-    a = np.empty((30, MAX_ORDER))
+    mats = stack_array(_MATS_12).reshape((12, MAX_ORDER, MAX_ORDER))
+    vecs = stack_array(_VECS_4).reshape((4, MAX_ORDER))
+    a = stack_array(_SERIES).reshape((30, MAX_ORDER))
     A, E, Qi, Q0, P0, W, Q1, G = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5], mats[6], mats[7]
     B, c_lin, c_ang = vecs[0], vecs[1], vecs[2]
     sl = state[S_SIGMA_LENGTH : S_SIGMA_LENGTH + 6]
@@ -621,7 +639,7 @@ def _draws_into_state(seed, k, state):
         state[S_SCRATCH + j] = normal_draw(seed, k, j)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, _nrt=False)
 def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_ft, out):
     """Disturbance at the start of step ``k`` into ``out[0:9]``, then advance the filters one step.
 
@@ -658,7 +676,7 @@ def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_
         _gust(air_params, air_state, t_s, distance_ft, out)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, _nrt=False)
 def air_block(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_ft, out):
     """:func:`air_step` with the engine's block signature (:data:`smigc.engine.AIR_SIGNATURE`);
     returns 0. The engine receives it as a function pointer, so still-air runs never compile it."""

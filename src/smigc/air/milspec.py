@@ -23,6 +23,8 @@ import math
 import numpy as np
 from numba import njit
 
+from smigc.stack import stack_array
+
 from smigc.units import FT_TO_M, M_TO_FT
 
 _CACHE = True
@@ -130,8 +132,8 @@ def sigma_length_fps_ft(altitude_ft, intensity_code, model_code, out):
     elif h >= HIGH_ALTITUDE_FT:
         _high_altitude(h, intensity_code, model_code, out)
     else:
-        lo = np.empty(6)
-        hi = np.empty(6)
+        lo = stack_array(6)
+        hi = stack_array(6)
         _low_altitude(LOW_ALTITUDE_FT, intensity_code, lo)
         _high_altitude(HIGH_ALTITUDE_FT, intensity_code, model_code, hi)
         f = (h - LOW_ALTITUDE_FT) / (HIGH_ALTITUDE_FT - LOW_ALTITUDE_FT)
