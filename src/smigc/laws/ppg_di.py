@@ -48,6 +48,12 @@ class PPGDIParams(LawParams):
         return self
 
 
+NEWTON_DONE_RAD = 1e-7
+"""Newton's last step size below which alpha_c is taken as found: the error after a step of
+size s is about |f''/2f'| s^2, so 1e-7 rad leaves ~1e-13 rad (C_L is smooth within a cell), one
+evaluation fewer than iterating until the step itself is round-off."""
+
+
 @njit(cache=_CACHE)
 def alpha_for_normal_force(obs, fn_req, alpha_lo, alpha_hi, T):
     """alpha solving qbar S C_L(alpha) + F_T sin(alpha) = fn_req (Newton on the tables), within limits."""
@@ -63,7 +69,7 @@ def alpha_for_normal_force(obs, fn_req, alpha_lo, alpha_hi, T):
             break
         step = f / df
         a_new = min(max(a - step, alpha_lo), alpha_hi)
-        if abs(a_new - a) < 1e-10:
+        if abs(a_new - a) < NEWTON_DONE_RAD:
             a = a_new
             break
         a = a_new
