@@ -764,6 +764,30 @@ _HAS_AIR = "air" in (_params(getattr(E, "rk4_step", None)) or ("air",)) if hasat
 """The engine flies the disturbance block (smigc.air): its kernels take the air vector. (Read
 safely at import: a renamed block is reported by :func:`check_engine_contract`, not here.)"""
 _AIR_SIZE = getattr(kernels, "AIR_SIZE", 1)
+_AIR_SIZE_EARLY = _AIR_SIZE
+
+
+try:  # 0.4: the loop runs without numba's reference counting; time the parts the same way
+    from smigc.stack import stack_array as _scratch
+
+    _NO_NRT = {"_nrt": False}
+except ImportError:  # an older tree: heap scratch, counted (what its own loop did)
+    _NO_NRT = {}
+
+    @njit(cache=False, inline="always")
+    def _scratch(n):
+        return np.empty(n)
+
+
+_WORK, _S, _AIR, _OBS, _DIAG, _LAW_STATE = 5 * E.S_SIZE, E.S_SIZE, max(_AIR_SIZE_EARLY, 1), OBS_SIZE, 8, 32
+"""Scratch sizes of the part loops (the law state: up to 32 floats)."""
+
+
+@njit(cache=False, inline="always")
+def _zeros(a):
+    for i in range(a.shape[0]):
+        a[i] = 0.0
+    return a
 
 
 @njit(cache=False, inline="always")
@@ -851,31 +875,32 @@ def _plant_at_snapshots(SS, CC, PP, T):
     return XD
 
 
-@njit(cache=False)
+@njit(cache=False, **_NO_NRT)
 def _rk4_cycle(SS, CC, PP, T, TT, XD0, m):
     """``m`` rk4_step calls, each from one snapshot (cycled), surfaces held, as the engine calls
     it: the first stage reuses the derivative at the step start (XD0), so 3 plant evaluations."""
     n = SS.shape[0]
-    work = np.empty((5, SS.shape[1]))
-    S = np.empty(SS.shape[1])
-    air = np.zeros(_AIR_SIZE)
+    work = _scratch(_WORK).reshape((5, E.S_SIZE))
+    S = _scratch(_S)
+    air = _zeros(_scratch(_AIR))
     acc = 0.0
     for i in range(m):
         j = i % n
-        S[:] = SS[j]
+        for k in range(E.S_SIZE):
+            S[k] = SS[j, k]
         P = PP[j]
         _RK4(S, SS[j, E.S_SURF : E.S_SURF + 3], CC[j, E.C_THROTTLE], P, T, TT[j], P[E.P_DT], work, XD0[j], air)
         acc += S[0] + S[1]
     return acc
 
 
-@njit(cache=False)
+@njit(cache=False, **_NO_NRT)
 def _xdot_cycle(SS, CC, PP, T, m):
     """``m`` kernels.xdot_scaled calls (one RK4 stage's plant, model error on, still air as the
     engine passes it) on the snapshots."""
     n = SS.shape[0]
-    xd = np.empty(13)
-    air = np.zeros(_AIR_SIZE)
+    xd = _scratch(13)
+    air = _zeros(_scratch(_AIR))
     acc = 0.0
     for i in range(m):
         j = i % n
@@ -889,13 +914,13 @@ def _make_observe_cycle(model_error=True):
     """A compiled loop over the engine's observation block (still air); without
     ``model_error`` the block is told the chaser flies the nominal model."""
 
-    @njit(cache=False)
+    @njit(cache=False, **_NO_NRT)
     def observe_cycle(SS, CC, PP, T, TT, m, OO):
         n = SS.shape[0]
-        xd_truth, xd_obs, x_meas = np.empty(13), np.empty(13), np.empty(13)
-        truth = np.empty(OBS_SIZE)
-        obs = np.empty(OBS_SIZE)
-        air = np.zeros(_AIR_SIZE)
+        xd_truth, xd_obs, x_meas = _scratch(13), _scratch(13), _scratch(13)
+        truth = _scratch(_OBS)
+        obs = _scratch(_OBS)
+        air = _zeros(_scratch(_AIR))
         acc = 0.0
         for i in range(m):
             j = i % n
@@ -908,7 +933,8 @@ def _make_observe_cycle(model_error=True):
             code = _OBSERVE(S, CC[j], P, T, TT[j], truth, xd_truth, o, xd_obs, x_meas, perturbed, air)
             acc += truth[OBS.los_error_rad] + o[OBS.bf_q_elevator] + xd_truth[1] + code
             if i < n:
-                OO[j] = o
+                for k in range(o.shape[0]):
+                    OO[j, k] = o[k]
         return acc
 
     return observe_cycle
@@ -933,14 +959,15 @@ _observe_cycle_nominal = _make_observe_cycle(model_error=False)
         types.int64,
     ),
     cache=False,
+    **_NO_NRT,
 )
 def _law_cycle(law, OO, LPP, LSS, T, PP, m):
     """``m`` law steps + range keeper on the snapshots' observations, the law called through a
     first-class function pointer exactly as ``run_steps`` calls it (its state copied in first)."""
     n = OO.shape[0]
-    cmd = np.empty(3)
-    diag = np.empty(8)
-    state = np.empty(LSS.shape[1])
+    cmd = _scratch(3)
+    diag = _scratch(_DIAG)
+    state = _scratch(_LAW_STATE)[: LSS.shape[1]]
     acc = 0.0
     for i in range(m):
         j = i % n
@@ -953,11 +980,15 @@ def _law_cycle(law, OO, LPP, LSS, T, PP, m):
     return acc
 
 
-@njit(types.float64(types.float64[:, ::1], types.float64[:, ::1], types.float64[:, ::1], types.int64), cache=False)
+@njit(
+    types.float64(types.float64[:, ::1], types.float64[:, ::1], types.float64[:, ::1], types.int64),
+    cache=False,
+    **_NO_NRT,
+)
 def _copy_cycle(LSS, OO, PP, m):
     """The bookkeeping of :func:`_law_cycle` without the law (state copy + checksum)."""
     n = OO.shape[0]
-    state = np.empty(LSS.shape[1])
+    state = _scratch(_LAW_STATE)[: LSS.shape[1]]
     acc = 0.0
     for i in range(m):
         j = i % n
