@@ -855,11 +855,29 @@ def _observe_air_speeds(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, per
     return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv)
 
 
-_OBSERVE_SPEEDS = (_params(getattr(E, "_observe", None)) or ())[-2:] == ("vh", "vv")
+@njit(cache=False, inline="always")
+def _observe_air_speeds_trig(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
+    # as run_steps calls it since 0.4: the state's sines and cosines computed once per step
+    vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
+    vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
+    trig = kernels.state_trig(S)
+    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig)
+
+
+_OBSERVE_TRIG = (_params(getattr(E, "_observe", None)) or ())[-1:] == ("trig0",)
+_OBSERVE_SPEEDS = _OBSERVE_TRIG or (_params(getattr(E, "_observe", None)) or ())[-2:] == ("vh", "vv")
 """The observation takes the target's speeds precomputed by the loop (the kernel work of issue 12)."""
 _PLANT = _plant_air if _HAS_AIR else _plant_no_air
 _RK4 = _rk4_air if _HAS_AIR else _rk4_no_air
-_OBSERVE = _observe_air_speeds if _OBSERVE_SPEEDS else _observe_air if _HAS_AIR else _observe_no_air
+_OBSERVE = (
+    _observe_air_speeds_trig
+    if _OBSERVE_TRIG
+    else _observe_air_speeds
+    if _OBSERVE_SPEEDS
+    else _observe_air
+    if _HAS_AIR
+    else _observe_no_air
+)
 """The engine's blocks as this tree's engine spells them (still air: a zero disturbance). The
 flown aircraft's derivative is the public kernels.xdot_scaled (what engine._plant_xdot wraps;
 its steady-wind term is zero in still air)."""

@@ -266,6 +266,29 @@ def _plant_xdot(S, throttle, P, T, xd, air):
 
 
 @njit(cache=_CACHE, inline="always")
+def _plant_xdot_trig(S, throttle, P, T, xd, air, trig):
+    """:func:`_plant_xdot` given the state's sines and cosines (``kernels.state_trig``)."""
+    r = kernels.xdot_scaled_trig(
+        S[:13],
+        throttle,
+        S[S_SURF],
+        S[S_SURF + 1],
+        S[S_SURF + 2],
+        P[P_XCG],
+        T,
+        xd,
+        P[P_AERO_SCALE],
+        P[P_CONTROL_SCALE],
+        P[P_MASS_SCALE],
+        P[P_INERTIA_SCALE],
+        air,
+        trig,
+    )
+    _add_wind(xd, air)
+    return r
+
+
+@njit(cache=_CACHE, inline="always")
 def _add_wind(xd, air):
     """Position rates relative to the ground: the air-relative ones plus the steady wind (NED)."""
     xd[9] += air[0]
@@ -299,7 +322,7 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     of a steady turn) reuses its cosine and sine.
     """
     vh, vv = _target_speeds(P)
-    _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv)
+    _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, kernels.state_trig(S))
 
 
 @njit(cache=_CACHE, inline="always")
@@ -309,8 +332,10 @@ def _target_speeds(P):
 
 
 @njit(cache=_CACHE, inline="always")
-def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv):
-    """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s)."""
+def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0):
+    """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s)
+    and the sines and cosines of the state's angles ``trig0`` (``kernels.state_trig(S)``): the
+    stages take theirs by angle addition from them (``kernels.stage_trig``)."""
     tmp = work[4]
     n = S.shape[0]
     active = t + 0.5 * dt >= P[P_TGT_START]
@@ -333,7 +358,8 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv):
             k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
             _add_wind(k, air)
         else:
-            _plant_xdot(tmp, throttle, P, T, k[:13], air)
+            trig = trig0 if stage == 0 else kernels.stage_trig(S, trig0, tmp)
+            _plant_xdot_trig(tmp, throttle, P, T, k[:13], air, trig)
         _surface_rates(tmp, cmd_surf, actuators, k)
         if tmp[S_TGT + 3] != heading:
             heading = tmp[S_TGT + 3]
@@ -438,7 +464,7 @@ def _closest_approach(S, xd, truth, dt):
 
 
 @njit(cache=_CACHE, inline="always")
-def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv):
+def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0):
     """The truth (for stops, metrics and RK4's first stage) and what the law observes.
 
     The truth is the flown aircraft (the model perturbed by P's scales) at the true state;
@@ -474,6 +500,7 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
             obs,
             nominal,
             pair,
+            kernels.state_trig(x_meas) if sensed == 1 else trig0,
         )
     obs[OBS.time_s] = t
     obs[OBS.step_s] = P[P_DT] * P[P_SAMPLE_STEPS]
@@ -607,11 +634,17 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
         t = k * dt
         status = _state_status(S, P)
         observed = status == STATUS_RUNNING
+        trig = kernels.state_trig(S)  # the observation's, RK4's and the gust angles'
         if observed:
             if air_on and air_phase == 0:
                 air_fn(AP, AS, k // air_every, t, S[11], S[0], C[C_DISTANCE], air)
-                kernels.gust_angles(S, air)
-            status = _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv)
+                if air[3] == 0.0 and air[4] == 0.0 and air[5] == 0.0:
+                    air[9], air[10], air[11] = 0.0, 0.0, 0.0
+                else:
+                    kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
+            status = _observe(
+                S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig
+            )
         seen = _delayed(C, obs, k, latency)
         if status == STATUS_RUNNING and sample_phase == 0:
             status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)
@@ -636,7 +669,7 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
             _record(hist[k], t, S, truth, xd_truth, surf_cmd, throttle, diag, air)
         if k < n_steps:
             C[C_DISTANCE] += S[0] * dt
-            _rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, first_stage, air, vh, vv)
+            _rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, first_stage, air, vh, vv, trig)
         air_phase = 0 if air_phase + 1 == air_every else air_phase + 1
         sample_phase = 0 if sample_phase + 1 == sample else sample_phase + 1
     if k_end == n_steps + 1:

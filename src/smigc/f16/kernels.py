@@ -300,6 +300,14 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def xdot_scaled_trig(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale, air, trig):
+    """:func:`xdot_scaled` given the state's sines and cosines ``trig`` (:func:`state_trig`,
+    or :func:`stage_trig` in an RK4 stage)."""
+    terms = plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig)
+    return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def plant_terms(x, throttle, el, ail, rdr, T, air=None):
     """The part of :func:`xdot_scaled` that no model-error scale changes: the trigonometry,
     the air data, the engine and every table look-up (:func:`aero_tables`).
@@ -308,6 +316,74 @@ def plant_terms(x, throttle, el, ail, rdr, T, air=None):
     twice gives the derivatives of the flown and of the nominal aircraft at one state for
     little more than the price of one.
     """
+    return plant_terms_trig(x, throttle, el, ail, rdr, T, air, state_trig(x))
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def state_trig(x):
+    """The sines and cosines of the state's angles the plant needs: (cos beta, sin beta,
+    cos alpha, sin alpha, sin theta, cos theta, sin phi, cos phi, sin psi, cos psi)."""
+    return (
+        math.cos(x[2]),
+        math.sin(x[2]),
+        math.cos(x[1]),
+        math.sin(x[1]),
+        math.sin(x[4]),
+        math.cos(x[4]),
+        math.sin(x[3]),
+        math.cos(x[3]),
+        math.sin(x[5]),
+        math.cos(x[5]),
+    )
+
+
+SMALL_ANGLE_RAD = 0.125
+"""Largest increment :func:`shifted_trig` takes by its series (beyond it, libm at the angle)."""
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def _small_sincos(d):
+    """sin d, cos d for |d| <= 1/8 from their Taylor series through d^11 and d^12: the first
+    term left out is below 1e-21, far under round-off."""
+    d2 = d * d
+    sd = d * (
+        1.0
+        + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0 - d2 / 39916800.0))))
+    )
+    cd = 1.0 + d2 * (
+        -0.5
+        + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0 + d2 * (-1.0 / 3628800.0 + d2 / 479001600.0))))
+    )
+    return sd, cd
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def shifted_trig(s0, c0, a0, a):
+    """sin a, cos a from sin a0, cos a0 by the angle-addition formulas, the increment's sine
+    and cosine by series (within 2 ulp of libm); libm at ``a`` when |a - a0| > 1/8."""
+    d = a - a0
+    if abs(d) > SMALL_ANGLE_RAD:
+        return math.sin(a), math.cos(a)
+    sd, cd = _small_sincos(d)
+    return s0 * cd + c0 * sd, c0 * cd - s0 * sd
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def stage_trig(x0, trig0, x):
+    """:func:`state_trig` at ``x`` from its values ``trig0`` at a nearby state ``x0`` (an RK4
+    stage from the step's start): five angle additions instead of five sine-cosine pairs."""
+    cb0, sb0, ca0, sa0, sth0, cth0, sph0, cph0, spsi0, cpsi0 = trig0
+    sb, cb = shifted_trig(sb0, cb0, x0[2], x[2])
+    sa, ca = shifted_trig(sa0, ca0, x0[1], x[1])
+    sth, cth = shifted_trig(sth0, cth0, x0[4], x[4])
+    sph, cph = shifted_trig(sph0, cph0, x0[3], x[3])
+    spsi, cpsi = shifted_trig(spsi0, cpsi0, x0[5], x[5])
+    return (cb, sb, ca, sa, sth, cth, sph, cph, spsi, cpsi)
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
+    """:func:`plant_terms` given the state's sines and cosines ``trig`` (:func:`state_trig`)."""
     vt = x[0]
     alpha = x[1]
     beta = x[2]
@@ -317,10 +393,7 @@ def plant_terms(x, throttle, el, ail, rdr, T, air=None):
     alt = x[11]
     power = x[12]
 
-    cbta = math.cos(beta)
-    sbta = math.sin(beta)
-    calp = math.cos(alpha)
-    salp = math.sin(alpha)
+    cbta, sbta, calp, salp, sth, cth, sph, cph, spsi, cpsi = trig
 
     vt_a, alpha_a, beta_a, p_a, q_a, r_a = vt, alpha, beta, p, q, r
     if air is not None:
@@ -339,7 +412,7 @@ def plant_terms(x, throttle, el, ail, rdr, T, air=None):
     return (
         (cbta, sbta, calp, salp, qbar, mach, pdot, t, vt_a, p_a, q_a, r_a),
         looked_up,
-        (math.sin(x[4]), math.cos(x[4]), math.sin(x[3]), math.cos(x[3]), math.sin(x[5]), math.cos(x[5])),
+        (sth, cth, sph, cph, spsi, cpsi),
     )
 
 
@@ -418,11 +491,17 @@ def gust_angles(x, air):
         air[10] = 0.0
         air[11] = 0.0
         return
+    gust_angles_trig(x, air, math.cos(x[2]), math.sin(x[2]), math.cos(x[1]), math.sin(x[1]))
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def gust_angles_trig(x, air, cb, sb, ca, sa):
+    """:func:`gust_angles` given cos beta, sin beta, cos alpha, sin alpha of ``x`` (the engine
+    has them from :func:`state_trig`); the gust must be nonzero."""
     vt, alpha, beta = x[0], x[1], x[2]
-    cb = math.cos(beta)
-    ua = vt * math.cos(alpha) * cb - air[3]
-    va = vt * math.sin(beta) - air[4]
-    wa = vt * math.sin(alpha) * cb - air[5]
+    ua = vt * ca * cb - air[3]
+    va = vt * sb - air[4]
+    wa = vt * sa * cb - air[5]
     vt_a = math.sqrt(ua * ua + va * va + wa * wa)
     air[9] = vt_a - vt
     air[10] = math.atan2(wa, ua) - alpha
