@@ -107,12 +107,40 @@ def _interp2(T, off, ncols, k, t, j, u):
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def air_data(vt, alt):
     """Mach number and dynamic pressure (lbf/ft^2) at speed ``vt`` ft/s, altitude ``alt`` ft."""
+    return air_data_density(vt, alt, density_factor(alt))
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def density_factor(alt):
+    """rho / rho_0 = tfac**4.14 at altitude ``alt`` ft (tfac = 1 - 0.703e-5 alt)."""
+    return (1.0 - 0.703e-5 * alt) ** 4.14
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def air_data_density(vt, alt, sigma):
+    """:func:`air_data` given the density factor ``sigma`` = :func:`density_factor` (alt)."""
     tfac = 1.0 - 0.703e-5 * alt
     temp = 519.0 * tfac if alt < 35000.0 else 390.0
-    rho = 2.377e-3 * tfac**4.14
+    rho = 2.377e-3 * sigma
     mach = vt / math.sqrt(1.4 * 1716.3 * temp)
     qbar = 0.5 * rho * vt * vt
     return mach, qbar
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def shifted_density_factor(sigma0, alt0, alt):
+    """:func:`density_factor` at ``alt`` from its value ``sigma0`` at ``alt0``: (tfac/tfac0)**4.14
+    = (1 + e)**4.14 by its binomial series through e^5 (|e| <= 1e-3, a climb of ~140 ft: the
+    first term left out is below 1e-18), libm's pow beyond."""
+    tfac0 = 1.0 - 0.703e-5 * alt0
+    e = (0.703e-5 * (alt0 - alt)) / tfac0
+    if abs(e) > 1e-3:
+        return density_factor(alt)
+    p = 4.14
+    ratio = 1.0 + e * (p + e * (p * (p - 1.0) / 2.0 + e * (p * (p - 1.0) * (p - 2.0) / 6.0 + e * (
+        p * (p - 1.0) * (p - 2.0) * (p - 3.0) / 24.0 + e * (p * (p - 1.0) * (p - 2.0) * (p - 3.0) * (p - 4.0) / 120.0)
+    ))))
+    return sigma0 * ratio
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -321,8 +349,9 @@ def plant_terms(x, throttle, el, ail, rdr, T, air=None):
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def state_trig(x):
-    """The sines and cosines of the state's angles the plant needs: (cos beta, sin beta,
-    cos alpha, sin alpha, sin theta, cos theta, sin phi, cos phi, sin psi, cos psi)."""
+    """The state's transcendental functions the plant needs: (cos beta, sin beta, cos alpha,
+    sin alpha, sin theta, cos theta, sin phi, cos phi, sin psi, cos psi, and the density factor
+    rho/rho_0 at its altitude, :func:`density_factor`)."""
     return (
         math.cos(x[2]),
         math.sin(x[2]),
@@ -334,6 +363,7 @@ def state_trig(x):
         math.cos(x[3]),
         math.sin(x[5]),
         math.cos(x[5]),
+        density_factor(x[11]),
     )
 
 
@@ -371,14 +401,15 @@ def shifted_trig(s0, c0, a0, a):
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def stage_trig(x0, trig0, x):
     """:func:`state_trig` at ``x`` from its values ``trig0`` at a nearby state ``x0`` (an RK4
-    stage from the step's start): five angle additions instead of five sine-cosine pairs."""
-    cb0, sb0, ca0, sa0, sth0, cth0, sph0, cph0, spsi0, cpsi0 = trig0
+    stage from the step's start): five angle additions instead of five sine-cosine pairs, and
+    the density factor by a short series instead of a ``pow``."""
+    cb0, sb0, ca0, sa0, sth0, cth0, sph0, cph0, spsi0, cpsi0, sigma0 = trig0
     sb, cb = shifted_trig(sb0, cb0, x0[2], x[2])
     sa, ca = shifted_trig(sa0, ca0, x0[1], x[1])
     sth, cth = shifted_trig(sth0, cth0, x0[4], x[4])
     sph, cph = shifted_trig(sph0, cph0, x0[3], x[3])
     spsi, cpsi = shifted_trig(spsi0, cpsi0, x0[5], x[5])
-    return (cb, sb, ca, sa, sth, cth, sph, cph, spsi, cpsi)
+    return (cb, sb, ca, sa, sth, cth, sph, cph, spsi, cpsi, shifted_density_factor(sigma0, x0[11], x[11]))
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -393,7 +424,7 @@ def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
     alt = x[11]
     power = x[12]
 
-    cbta, sbta, calp, salp, sth, cth, sph, cph, spsi, cpsi = trig
+    cbta, sbta, calp, salp, sth, cth, sph, cph, spsi, cpsi, sigma = trig
 
     vt_a, alpha_a, beta_a, p_a, q_a, r_a = vt, alpha, beta, p, q, r
     if air is not None:
@@ -404,7 +435,7 @@ def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
         p_a = p - air[6]
         q_a = q - air[7]
         r_a = r - air[8]
-    mach, qbar = air_data(vt_a, alt)
+    mach, qbar = air_data_density(vt_a, alt, sigma)
     power_cmd = throttle_gearing(throttle)
     pdot = power_dot(power, power_cmd)
     t = thrust(power, alt, mach, T)
