@@ -135,8 +135,9 @@ def observe_pair_into(
     obs[OBS.target_vy_fps] = vty
     obs[OBS.target_vz_fps] = vtz
     obs[OBS.target_speed_along_los_fps] = (vtn * dn + vte * de + vtd * dd) / rng if rng > 0.0 else 0.0
-    c = xr / rng if rng > 0.0 else 1.0
-    obs[OBS.los_error_rad] = math.acos(min(1.0, max(-1.0, c)))
+    # atan2 of the LOS's off-axis and along-axis parts: exact near zero, where acos(x_r / R)
+    # loses half the digits (its resolution there is sqrt(eps), 1.5e-8 rad)
+    obs[OBS.los_error_rad] = math.atan2(math.sqrt(yr * yr + zr * zr), xr)
     vt_a = terms[0][8]
     qbar_still = qbar if vt_a == vt else qbar * ((vt / vt_a) * (vt / vt_a))  # B_f: still-air q
     kernels.moment_control_jacobian_qbar(x, surfaces[0], xcg, T, obs, BF, qbar_still)
