@@ -358,7 +358,7 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0)
             k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
             _add_wind(k, air)
         else:
-            trig = trig0 if stage == 0 else kernels.stage_trig(S, trig0, tmp)
+            trig = kernels.stage_trig(S, trig0, tmp)  # at stage 0: trig0 itself, bit for bit
             _plant_xdot_trig(tmp, throttle, P, T, k[:13], air, trig)
         _surface_rates(tmp, cmd_surf, actuators, k)
         if tmp[S_TGT + 3] != heading:

@@ -323,7 +323,7 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
     It is :func:`plant_terms` (everything the scales do not change) followed by
     :func:`plant_dynamics`.
     """
-    terms = plant_terms(x, throttle, el, ail, rdr, T, air)
+    terms = plant_terms_trig(x, throttle, el, ail, rdr, T, air, state_trig(x))
     return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
 
 
@@ -347,7 +347,7 @@ def plant_terms(x, throttle, el, ail, rdr, T, air=None):
     return plant_terms_trig(x, throttle, el, ail, rdr, T, air, state_trig(x))
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH)
 def state_trig(x):
     """The state's transcendental functions the plant needs: (cos beta, sin beta, cos alpha,
     sin alpha, sin theta, cos theta, sin phi, cos phi, sin psi, cos psi, and the density factor
@@ -398,7 +398,7 @@ def shifted_trig(s0, c0, a0, a):
     return s0 * cd + c0 * sd, c0 * cd - s0 * sd
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH)
 def stage_trig(x0, trig0, x):
     """:func:`state_trig` at ``x`` from its values ``trig0`` at a nearby state ``x0`` (an RK4
     stage from the step's start): five angle additions instead of five sine-cosine pairs, and

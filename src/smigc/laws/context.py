@@ -52,12 +52,14 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
     """
     vh = target_speed * math.cos(target_gamma)
     vv = target_speed * math.sin(target_gamma)
-    observe_pair_into(x, surfaces, throttle, target, vh, vv, xcg, T, xd, obs, scales, air, xd, obs, scales, False)
+    observe_pair_into(
+        x, surfaces, throttle, target, vh, vv, xcg, T, xd, obs, scales, air, xd, obs, scales, False, kernels.state_trig(x)
+    )
 
 
 @njit(cache=_CACHE, inline="always")
 def observe_pair_into(
-    x, surfaces, throttle, target, target_vh, target_vv, xcg, T, xd, obs, scales, air, xd2, obs2, scales2, pair, trig=None
+    x, surfaces, throttle, target, target_vh, target_vv, xcg, T, xd, obs, scales, air, xd2, obs2, scales2, pair, trig
 ):
     """:func:`observe_into` for the aircraft of ``scales`` into ``xd``, ``obs`` and, when
     ``pair``, also for the aircraft of ``scales2`` at the same state into ``xd2``, ``obs2``.
@@ -68,13 +70,10 @@ def observe_pair_into(
     wind-axis rates, the forces and the load factor), so the second costs one evaluation of
     :func:`smigc.f16.kernels.plant_dynamics`: the trigonometry, the table look-ups, the LOS,
     B_f and the lift-curve slope are computed once. Each observation equals, bit for bit,
-    the one :func:`observe_into` gives alone. ``trig`` may bring the state's sines and
-    cosines (:func:`smigc.f16.kernels.state_trig` of ``x``, as the engine has them already).
+    the one :func:`observe_into` gives alone. ``trig`` is :func:`smigc.f16.kernels.state_trig`
+    of ``x`` (the engine has it already; one branch-free call site keeps the compile short).
     """
-    if trig is None:
-        terms = kernels.plant_terms(x, throttle, surfaces[0], surfaces[1], surfaces[2], T, air)
-    else:
-        terms = kernels.plant_terms_trig(x, throttle, surfaces[0], surfaces[1], surfaces[2], T, air, trig)
+    terms = kernels.plant_terms_trig(x, throttle, surfaces[0], surfaces[1], surfaces[2], T, air, trig)
     qbar, mach, thrust, cx, cy, cz, ca, sa, cb, sb, cf, sf, ct, st = kernels.plant_dynamics(
         x, terms, xcg, xd, scales[0], scales[1], scales[2], scales[3]
     )
