@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import sys
@@ -278,6 +279,7 @@ def _cmd_montecarlo(args) -> int:
     else:
         laws = (args.controller or base.controller.kind,)
     _prepare([base.law(spec) for spec in laws], base)
+    settle_heap()
     campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
     for note in notes:
@@ -525,6 +527,31 @@ def main(argv: list[str] | None = None) -> int:
     on stderr; a closed stdout (``smigc compare | head -1``) is harmless: every file is
     written before anything is printed, and the exit status stays 0.
     """
+    global _PROCESS
+    _PROCESS = argv is None
+    try:
+        return _main(argv)
+    finally:
+        if _PROCESS:
+            # The interpreter's last collections would walk every object numba, pandas and
+            # matplotlib made (0.4 s after a campaign); the process ends now: skip them.
+            gc.freeze()
+
+
+_PROCESS = False
+"""True while :func:`main` runs as the process's entry point (``smigc``, ``python -m smigc``),
+not called from Python (tests): only then may it change the process's garbage collector."""
+
+
+def settle_heap() -> None:
+    """Move every object made so far (the imports, the loaded kernels) out of the collector's
+    sight when smigc is the process: a campaign's full collections then walk only what it
+    makes, not the ~200,000 objects of numba, pydantic and pandas (0.3 s for --n 2000)."""
+    if _PROCESS:
+        gc.freeze()
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
