@@ -5,11 +5,14 @@ from __future__ import annotations
 import textwrap
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+# Figures are drawn through matplotlib's object interface on the Agg canvas: no pyplot (its
+# backend machinery is 0.1 s more to import), nothing registered with a figure manager, and
+# the same figures in any thread.
 
 CAMPAIGN_FIGURES = {
     "settling": "mc_settling_histograms.png",
@@ -17,6 +20,37 @@ CAMPAIGN_FIGURES = {
     "departures": "mc_departed_geometries.png",
 }
 _TITLES = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}
+
+TITLE_LINE_IN = 0.16
+"""Height of a title line in small type (8.3 pt at 1.2 line spacing, plus the title's pad share)."""
+
+PNG_OPTIONS = {"compress_level": 1}
+"""zlib level of the PNGs: level 1 encodes the three figures in a third of the default's time
+(level 6) for files ~20 % larger."""
+
+
+def _figure(rows: int, cols: int, width_in: float, height_in: float, *, top_in: float, hspace_in: float):
+    """A figure and a rows x cols grid of axes with margins fixed in inches.
+
+    The margins hold what the figures put around their axes (a 3-line title in small type, tick
+    labels and an axis label), so no layout pass (``tight_layout``, a quarter of the drawing
+    time, measuring every tick label twice) is needed.
+    """
+    fig = Figure(figsize=(width_in, height_in))
+    FigureCanvasAgg(fig)
+    left_in, right_in, bottom_in, wspace_in = 0.75, 0.2, 0.55, 0.85
+    axes_w = (width_in - left_in - right_in - (cols - 1) * wspace_in) / cols
+    axes_h = (height_in - top_in - bottom_in - (rows - 1) * hspace_in) / rows
+    fig.subplots_adjust(
+        left=left_in / width_in,
+        right=1.0 - right_in / width_in,
+        bottom=bottom_in / height_in,
+        top=1.0 - top_in / height_in,
+        wspace=wspace_in / axes_w,
+        hspace=hspace_in / axes_h,
+    )
+    axes = fig.subplots(rows, cols, squeeze=False)
+    return fig, axes
 
 
 def _laws(frame):
@@ -58,7 +92,12 @@ def figure_settling(frame):
         ("los_below_1deg_after_s", "LOS < 1 deg after [s]"),
         ("range_within_10m_after_s", "range within 10 m after [s]"),
     )
-    fig, axes = plt.subplots(len(laws), 3, figsize=(15, 3.4 * len(laws)), squeeze=False)
+    titles = {
+        law: [textwrap.fill(settling_title(law, frame[frame["controller"] == law], name), 60) for name, _ in cols]
+        for law in laws
+    }
+    title_in = TITLE_LINE_IN * max(t.count("\n") + 1 for row in titles.values() for t in row) + 0.1
+    fig, axes = _figure(len(laws), 3, 15.0, 3.4 * len(laws), top_in=title_in, hspace_in=title_in + 0.65)
     for i, law in enumerate(laws):
         members = frame[frame["controller"] == law]
         sub = members[members["status"] == "completed"]
@@ -66,11 +105,11 @@ def figure_settling(frame):
             values = sub[name].dropna().to_numpy()
             ax = axes[i, j]
             if len(values):
-                ax.hist(values, bins=min(50, max(5, len(values) // 20)), color="tab:blue", alpha=0.8)
-            ax.set_title(textwrap.fill(settling_title(law, members, name), 60), fontsize="small")
+                bins = min(50, max(5, len(values) // 20))
+                ax.hist(values, bins=bins, histtype="stepfilled", color="tab:blue", alpha=0.8)  # one patch, not 50
+            ax.set_title(titles[law][j], fontsize="small")
             ax.set_xlabel(label)
             ax.set_ylabel("engagements")
-    fig.tight_layout()
     return fig
 
 
@@ -117,8 +156,9 @@ def _status_rank(status: str) -> tuple[int, str]:
 
 def _status_colors(statuses):
     """A distinct colour for every status present (unknown labels get colours no status uses)."""
-    spare = iter(plt.get_cmap("Set3").colors)
-    return {s: STATUS_COLORS[s] if s in STATUS_COLORS else next(spare) for s in sorted(set(statuses), key=_status_rank)}
+    spare = iter(colormaps["Set3"].colors)
+    present = statuses.unique() if hasattr(statuses, "unique") else set(statuses)  # (a column: no Python loop)
+    return {s: STATUS_COLORS[s] if s in STATUS_COLORS else next(spare) for s in sorted(set(present), key=_status_rank)}
 
 
 def figure_los_vs_settling(frame):
@@ -127,7 +167,7 @@ def figure_los_vs_settling(frame):
     Engagements that never settled (or stopped) are drawn at the top edge.
     """
     laws = _laws(frame)
-    fig, axes = plt.subplots(1, len(laws), figsize=(6.5 * len(laws), 4.8), squeeze=False)
+    fig, axes = _figure(1, len(laws), 6.5 * len(laws), 4.8, top_in=0.4, hspace_in=0.0)
     colors = _status_colors(frame["status"])
     for j, law in enumerate(laws):
         sub = frame[frame["controller"] == law]
@@ -147,7 +187,6 @@ def figure_los_vs_settling(frame):
         ax.set_ylabel("LOS < 1 deg after [s] (top line: never)")
         ax.set_title(_TITLES.get(law, law))
         ax.legend(fontsize="small")
-    fig.tight_layout()
     return fig
 
 
@@ -155,7 +194,7 @@ def figure_departures(frame):
     """Initial LOS bearing (relative to the chaser's heading) and elevation of every
     engagement; the ones that did not complete are coloured by reason."""
     laws = _laws(frame)
-    fig, axes = plt.subplots(1, len(laws), figsize=(6.5 * len(laws), 4.8), squeeze=False)
+    fig, axes = _figure(1, len(laws), 6.5 * len(laws), 4.8, top_in=0.4, hspace_in=0.0)
     colors = _status_colors(frame["status"])
     for j, law in enumerate(laws):
         sub = frame[frame["controller"] == law]
@@ -186,7 +225,6 @@ def figure_departures(frame):
         ax.set_ylabel("initial LOS elevation [deg]")
         ax.set_title(f"{_TITLES.get(law, law)}: initial geometries")
         ax.legend(fontsize="small")
-    fig.tight_layout()
     return fig
 
 
@@ -201,7 +239,6 @@ def write_campaign_figures(frame, out_dir: str | Path, dpi: int = 100) -> list[P
     ):
         fig = maker(frame)
         path = out / CAMPAIGN_FIGURES[key]
-        fig.savefig(path, dpi=dpi)
-        plt.close(fig)
+        fig.savefig(path, dpi=dpi, pil_kwargs=PNG_OPTIONS)
         paths.append(path)
     return paths
