@@ -189,7 +189,16 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
     tmp = path.with_suffix(".tmp")
     frame.to_parquet(tmp, index=False)
     os.replace(tmp, path)
+    if out_dir in _HELD:
+        _HELD[out_dir][c] = frame
     return c, hi - lo
+
+
+_HELD: dict[str, dict[int, object]] = {}
+"""Chunk frames this process flew for an in-process campaign (``out`` -> chunk -> frame):
+:func:`aggregate` takes them from here instead of reading their files back (100 files of an
+--n 10000 campaign: 0.25 s). Only :func:`execute`'s in-process path registers a folder, so a
+Dask worker keeps nothing; the files stay the record (resume reads them)."""
 
 
 def _chunk_frame(campaign, lo, hi, law, rows, flown):
@@ -317,17 +326,24 @@ def execute(
         )
     start = time.perf_counter()
     spec = campaign.to_json()
+    held = str(out) if todo and not workers and scheduler is None and chunk_fn is run_chunk else None
+    if held is not None:
+        _HELD[held] = {}
     try:
-        if todo and not workers and scheduler is None:
-            meanwhile = _import_figures if finish is aggregate else None
-            _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads, meanwhile)
-        elif todo:
-            _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers), chunk_fn)
+        try:
+            if todo and not workers and scheduler is None:
+                meanwhile = _import_figures if finish is aggregate else None
+                _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads, meanwhile)
+            elif todo:
+                _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers), chunk_fn)
+        finally:
+            if bar is not None:
+                bar.close()
+        wall = time.perf_counter() - start
+        return finish(campaign, out, wall_time_s=wall)
     finally:
-        if bar is not None:
-            bar.close()
-    wall = time.perf_counter() - start
-    return finish(campaign, out, wall_time_s=wall)
+        if held is not None:
+            _HELD.pop(held, None)
 
 
 def in_process_threads() -> int:
@@ -595,7 +611,12 @@ def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None
     files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
     if len(files) != campaign.n_chunks:
         raise RuntimeError(f"{len(files)} of {campaign.n_chunks} chunks are on disk; resume with --resume")
-    frame = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    held = _HELD.get(str(out), {})
+    frames = []
+    for f in files:
+        c = int(f.stem.split("-")[1])
+        frames.append(held[c] if c in held else pd.read_parquet(f))
+    frame = pd.concat(frames, ignore_index=True)
     frame = frame.sort_values(["controller", "engagement"], kind="stable").reset_index(drop=True)
     frame.to_parquet(out / RESULTS_FILE, index=False)
     summary = {
