@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -94,6 +94,7 @@ def run(
     histories: bool = False,
     progress: bool = False,
     overrides: Sequence[dict] | None = None,
+    on_flight: Callable[[], None] | None = None,
 ) -> BatchResult:
     """Fly ``scenarios`` as one batch and return per-engagement metrics.
 
@@ -113,6 +114,11 @@ def run(
     overrides
         Optional per-engagement ``{engine parameter index: value}`` applied after
         packing (used by Monte Carlo for model error and sensor noise).
+
+    on_flight
+        Called once, just before the first compiled flight (after the first packing): Monte
+        Carlo starts its own Python work only then, so that it does not hold the GIL while
+        the threads pack.
 
     A scenario whose chaser cannot be trimmed is not flown: its status is ``NOT_FLOWN``
     and ``errors`` says why; the others fly.
@@ -159,6 +165,9 @@ def run(
             )
             groups.setdefault(key, []).append(i)
         for (tables, *_), members in groups.items():
+            if on_flight is not None:
+                on_flight()
+                on_flight = None
             _fly(
                 members,
                 packed,

@@ -15,6 +15,7 @@ import itertools
 import json
 import math
 import os
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -175,13 +176,16 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
     from smigc import batch
 
     campaign = Campaign.from_json(campaign_json)
+    local = _IN_PROCESS.get(out_dir)
     lo, hi = campaign.chunk_bounds(c)
     frames = []
     for law in campaign.controllers:
         rows = [campaign.member(i, law) for i in range(lo, hi)]
         scenarios = [s for _, s in rows if isinstance(s, Scenario)]
-        flown = batch.run(scenarios)
+        flown = batch.run(scenarios, on_flight=None if local is None else local.flying)
         frames.append(_chunk_frame(campaign, lo, hi, law, rows, flown))
+    if local is not None:
+        local.flying()  # (a chunk with nothing to fly)
     import pandas as pd  # after the flight: a first chunk's import overlaps the other threads' flights
 
     frame = pd.concat(frames, ignore_index=True)
@@ -189,16 +193,38 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
     tmp = path.with_suffix(".tmp")
     frame.to_parquet(tmp, index=False)
     os.replace(tmp, path)
-    if out_dir in _HELD:
-        _HELD[out_dir][c] = frame
+    if local is not None:
+        local.frames[c] = frame
     return c, hi - lo
 
 
-_HELD: dict[str, dict[int, object]] = {}
-"""Chunk frames this process flew for an in-process campaign (``out`` -> chunk -> frame):
-:func:`aggregate` takes them from here instead of reading their files back (100 files of an
---n 10000 campaign: 0.25 s). Only :func:`execute`'s in-process path registers a folder, so a
-Dask worker keeps nothing; the files stay the record (resume reads them)."""
+class _Local:
+    """What the chunks of an in-process campaign share with :func:`execute` (see ``_IN_PROCESS``)."""
+
+    def __init__(self) -> None:
+        self.frames: dict[int, object] = {}
+        self._started = 0
+        self._cond = threading.Condition()
+
+    def flying(self) -> None:
+        """A chunk's first compiled flight begins (or the chunk had nothing to fly)."""
+        with self._cond:
+            self._started += 1
+            self._cond.notify_all()
+
+    def wait_flying(self, count: int, timeout: float) -> None:
+        """Until ``count`` chunks are flying (at most ``timeout`` seconds)."""
+        with self._cond:
+            self._cond.wait_for(lambda: self._started >= count, timeout)
+
+
+_IN_PROCESS: dict[str, _Local] = {}
+"""The campaigns flying in this process's threads, by output folder. Their chunk frames
+(chunk -> frame) go to :func:`aggregate` instead of being read back from their files (the
+100 files of --n 10000: 0.25 s), and the threads say when their flights begin, so that this
+thread's own work (importing the figures) waits until they no longer need the GIL to pack.
+Only :func:`execute`'s in-process path registers a folder: a Dask worker keeps nothing, and
+the files stay the record (resume reads them)."""
 
 
 def _chunk_frame(campaign, lo, hi, law, rows, flown):
@@ -326,14 +352,14 @@ def execute(
         )
     start = time.perf_counter()
     spec = campaign.to_json()
-    held = str(out) if todo and not workers and scheduler is None and chunk_fn is run_chunk else None
-    if held is not None:
-        _HELD[held] = {}
+    local = None
+    if todo and not workers and scheduler is None and chunk_fn is run_chunk:
+        local = _IN_PROCESS[str(out)] = _Local()
     try:
         try:
             if todo and not workers and scheduler is None:
                 meanwhile = _import_figures if finish is aggregate else None
-                _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads, meanwhile)
+                _run_in_process(spec, todo, out, bar, len(campaign.controllers), chunk_fn, threads, meanwhile, local)
             elif todo:
                 _run_dask(spec, todo, out, workers, scheduler, bar, len(campaign.controllers), chunk_fn)
         finally:
@@ -342,8 +368,8 @@ def execute(
         wall = time.perf_counter() - start
         return finish(campaign, out, wall_time_s=wall)
     finally:
-        if held is not None:
-            _HELD.pop(held, None)
+        if local is not None:
+            _IN_PROCESS.pop(str(out), None)
 
 
 def in_process_threads() -> int:
@@ -360,7 +386,9 @@ def _import_figures() -> None:
         import smigc.mc_plots  # noqa: F401
 
 
-def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = None, meanwhile=None) -> None:
+def _run_in_process(
+    spec, todo, out, bar, laws, chunk_fn, threads: int | None = None, meanwhile=None, local: _Local | None = None
+) -> None:
     """Fly ``todo`` on a pool of threads in this process, one whole chunk per thread.
 
     The kernel releases the GIL, so ``threads`` chunks fly at once and one chunk's Python
@@ -368,7 +396,9 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
     processes start and nothing is imported or loaded twice. Each chunk flies on one numba
     thread, except the last ``threads`` chunks to start, which take all of them (a core
     whose last chunk finished helps the others finish theirs instead of idling).
-    ``meanwhile`` (a callable) runs on this thread once the chunks are under way.
+    ``meanwhile`` (a callable) runs on this thread once the chunks are under way (once
+    ``local`` heard every thread's first flight begin: before that the threads pack and need
+    the GIL, and an import here would hold them back, 0.1 s for the first chunks).
     """
     import itertools
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
@@ -393,6 +423,8 @@ def _run_in_process(spec, todo, out, bar, laws, chunk_fn, threads: int | None = 
     try:
         pending = {pool.submit(fly, c) for c in todo}
         if meanwhile is not None:
+            if local is not None:
+                local.wait_flying(min(threads, len(todo)), timeout=2.0)
             meanwhile()
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -611,7 +643,7 @@ def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None
     files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
     if len(files) != campaign.n_chunks:
         raise RuntimeError(f"{len(files)} of {campaign.n_chunks} chunks are on disk; resume with --resume")
-    held = _HELD.get(str(out), {})
+    held = _IN_PROCESS[str(out)].frames if str(out) in _IN_PROCESS else {}
     frames = []
     for f in files:
         c = int(f.stem.split("-")[1])
