@@ -146,5 +146,9 @@ def test_on_flight_is_called_once_before_the_first_flight_and_never_without_one(
 def test_the_command_called_from_python_leaves_the_collector_alone(tmp_path):
     before = gc.get_freeze_count()
     assert cli.main(["laws", "--json"]) == 0
+    out = tmp_path / "mc"
+    assert cli.main(["montecarlo", "paper-dispersed", "--n", "1", "--chunk-size", "1", "--out", str(out)]) == 0
+    assert (out / mc.RESULTS_FILE).is_file()
     assert gc.get_freeze_count() == before
+    assert gc.isenabled()
     assert cli._PROCESS is False

@@ -261,6 +261,7 @@ def _departures_table(counts: dict, indent: str = "    ") -> list[str]:
 
 
 def _cmd_montecarlo(args) -> int:
+    collector_off()
     from smigc import montecarlo as mc
 
     if args.n < 1:
@@ -549,6 +550,15 @@ def settle_heap() -> None:
     makes, not the ~200,000 objects of numba, pydantic and pandas (0.3 s for --n 2000)."""
     if _PROCESS:
         gc.freeze()
+
+
+def collector_off() -> None:
+    """Switch the cyclic garbage collector off for the rest of the process when smigc is the
+    process. A campaign makes no reference cycles to reclaim (after --n 1000 with the collector
+    off, ``gc.collect()`` finds 0 unreachable objects, and the peak memory is the same), but its
+    ~600 collections cost 0.24 s of CPU, 0.12 s of them before the first flight."""
+    if _PROCESS:
+        gc.disable()
 
 
 def _main(argv: list[str] | None) -> int:
