@@ -261,7 +261,8 @@ def _departures_table(counts: dict, indent: str = "    ") -> list[str]:
 
 
 def _cmd_montecarlo(args) -> int:
-    collector_off()
+    if not args.workers and args.scheduler is None:  # (a Dask client in this process makes cycles)
+        collector_off()
     from smigc import montecarlo as mc
 
     if args.n < 1:
@@ -554,7 +555,7 @@ def settle_heap() -> None:
 
 def collector_off() -> None:
     """Switch the cyclic garbage collector off for the rest of the process when smigc is the
-    process. A campaign makes no reference cycles to reclaim (after --n 1000 with the collector
+    process. An in-process campaign makes no reference cycles to reclaim (after --n 1000 with the collector
     off, ``gc.collect()`` finds 0 unreachable objects, and the peak memory is the same), but its
     ~600 collections cost 0.24 s of CPU, 0.12 s of them before the first flight."""
     if _PROCESS:
