@@ -249,7 +249,8 @@ def end_to_end(ctx: Context, sizes=(2000,)) -> list[Row]:
     import subprocess
     import sys
 
-    env = {**os.environ, "PYTHONPATH": str(Path(mc.__file__).resolve().parents[1])}
+    src = Path(mc.__file__).resolve().parents[1]  # the smigc this benchmark imported (PYTHONPATH first)
+    env = {**os.environ, "PYTHONPATH": str(src)}
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         warm = subprocess.run(  # kernels from numba's cache (compiled once if they are not there)
@@ -280,7 +281,7 @@ def end_to_end(ctx: Context, sizes=(2000,)) -> list[Row]:
                     ratio=cpu / wall,
                     ratio_desc="CPU / wall (cores kept busy)",
                     note=f"campaign (as reported) {campaign:.2f} s, start-up + exit {wall - campaign:.2f} s; "
-                    f"CPU {cpu:.1f} s; load average before {load:.2f}",
+                    f"CPU {cpu:.1f} s; load average before {load:.2f}; smigc from {src}",
                 )
             )
     return rows
