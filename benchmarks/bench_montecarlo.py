@@ -14,7 +14,6 @@ the whole ``execute`` wall time is reported alongside.
 from __future__ import annotations
 
 import json
-import math
 import os
 import statistics
 import tempfile
@@ -228,70 +227,3 @@ def workers_scaling(ctx: Context) -> list[Row]:
         )
     )
     return rows
-
-
-E2E_GOALS_S = {2000: 12.0, 10000: 60.0}
-"""Issue 12, item 2: ``smigc montecarlo paper-dispersed --n N`` from a fresh process, kernels
-cached, default (in-process) workers, whole process wall time."""
-
-
-def end_to_end(ctx: Context, sizes=(2000,)) -> list[Row]:
-    """``python -m smigc montecarlo paper-dispersed --n N`` as the user runs it: a fresh
-    process in an empty folder, timed from outside (wall, and the child's CPU from
-    ``getrusage``), against the campaign wall time the command itself reports; the rest is
-    the process's start-up (imports, loading the cached kernels) and exit.
-
-    Not registered by default (each size costs a full campaign); the runner can list it in
-    its opt-in sections, or run ``python benchmarks/bench_montecarlo.py --e2e 2000 10000``.
-    """
-    import re
-    import resource
-    import subprocess
-    import sys
-
-    src = Path(mc.__file__).resolve().parents[1]  # the smigc this benchmark imported (PYTHONPATH first)
-    env = {**os.environ, "PYTHONPATH": str(src)}
-    rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        warm = subprocess.run(  # kernels from numba's cache (compiled once if they are not there)
-            [sys.executable, "-m", "smigc", "montecarlo", "paper-dispersed", "--n", "2", "--out", "warm"],
-            cwd=tmp, env=env, capture_output=True, text=True, check=True,
-        )  # fmt: skip
-        del warm
-        for n in sizes:
-            load = os.getloadavg()[0]
-            before = resource.getrusage(resource.RUSAGE_CHILDREN)
-            t0 = time.perf_counter()
-            done = subprocess.run(
-                [sys.executable, "-m", "smigc", "montecarlo", "paper-dispersed", "--n", str(n), "--out", f"n{n}"],
-                cwd=tmp, env=env, capture_output=True, text=True, check=True,
-            )  # fmt: skip
-            wall = time.perf_counter() - t0
-            after = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-            found = re.search(r"([0-9.]+) s wall; wrote", done.stdout)
-            campaign = float(found.group(1)) if found else math.nan
-            rows.append(
-                Row(
-                    "end_to_end",
-                    f"smigc montecarlo paper-dispersed --n {n}, fresh process, in-process threads",
-                    wall,
-                    "s",
-                    target=E2E_GOALS_S.get(n),
-                    ratio=cpu / wall,
-                    ratio_desc="CPU / wall (cores kept busy)",
-                    note=f"campaign (as reported) {campaign:.2f} s, start-up + exit {wall - campaign:.2f} s; "
-                    f"CPU {cpu:.1f} s; load average before {load:.2f}; smigc from {src}",
-                )
-            )
-    return rows
-
-
-if __name__ == "__main__":
-    import argparse
-
-    parser = argparse.ArgumentParser(description="Monte Carlo benchmarks outside the runner")
-    parser.add_argument("--e2e", type=int, nargs="+", metavar="N", required=True, help="end-to-end sizes")
-    for row in end_to_end(Context(), tuple(parser.parse_args().e2e)):
-        verdict = "" if row.passed is None else ("  goal met" if row.passed else "  goal NOT met")
-        print(f"{row.metric}: {row.value:.2f} {row.unit} (goal <= {row.target}){verdict}\n    {row.note}")
