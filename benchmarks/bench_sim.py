@@ -609,6 +609,10 @@ ENGINE_FUNCTIONS = {
     "_observe": (
         (
             *("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
+            *("air", "vh", "vv", "trig0"),
+        ),
+        (
+            *("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
             *("air", "vh", "vv"),
         ),
         ("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed", "air"),
