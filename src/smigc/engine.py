@@ -243,31 +243,10 @@ def init_metrics(M):
 
 
 @njit(cache=_CACHE, inline="always")
-def _plant_xdot(S, throttle, P, T, xd, air):
+def _plant_xdot(S, throttle, P, T, xd, air, trig):
     """The derivative of the aircraft actually flown (the model perturbed by P's scales) in
-    the disturbance ``air``; the position rates include the steady wind."""
-    r = kernels.xdot_scaled(
-        S[:13],
-        throttle,
-        S[S_SURF],
-        S[S_SURF + 1],
-        S[S_SURF + 2],
-        P[P_XCG],
-        T,
-        xd,
-        P[P_AERO_SCALE],
-        P[P_CONTROL_SCALE],
-        P[P_MASS_SCALE],
-        P[P_INERTIA_SCALE],
-        air,
-    )
-    _add_wind(xd, air)
-    return r
-
-
-@njit(cache=_CACHE, inline="always")
-def _plant_xdot_trig(S, throttle, P, T, xd, air, trig):
-    """:func:`_plant_xdot` given the state's sines and cosines (``kernels.state_trig``)."""
+    the disturbance ``air``, given the state's sines, cosines and density factor ``trig``
+    (``kernels.state_trig`` or ``stage_trig``); the position rates include the steady wind."""
     r = kernels.xdot_scaled_trig(
         S[:13],
         throttle,
@@ -359,7 +338,7 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0)
             _add_wind(k, air)
         else:
             trig = kernels.stage_trig(S, trig0, tmp)  # at stage 0: trig0 itself, bit for bit
-            _plant_xdot_trig(tmp, throttle, P, T, k[:13], air, trig)
+            _plant_xdot(tmp, throttle, P, T, k[:13], air, trig)
         _surface_rates(tmp, cmd_surf, actuators, k)
         if tmp[S_TGT + 3] != heading:
             heading = tmp[S_TGT + 3]
@@ -638,10 +617,7 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
         if observed:
             if air_on and air_phase == 0:
                 air_fn(AP, AS, k // air_every, t, S[11], S[0], C[C_DISTANCE], air)
-                if air[3] == 0.0 and air[4] == 0.0 and air[5] == 0.0:
-                    air[9], air[10], air[11] = 0.0, 0.0, 0.0
-                else:
-                    kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
+                kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
             status = _observe(
                 S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig
             )

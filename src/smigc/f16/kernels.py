@@ -320,8 +320,8 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
     stay relative to the steady air mass (docs/air.md). The steady wind ``air[0:3]`` is
     not added here: the engine adds it to the position rates.
 
-    It is :func:`plant_terms` (everything the scales do not change) followed by
-    :func:`plant_dynamics`.
+    It is :func:`plant_terms_trig` at :func:`state_trig` (everything the scales do not
+    change) followed by :func:`plant_dynamics`.
     """
     terms = plant_terms_trig(x, throttle, el, ail, rdr, T, air, state_trig(x))
     return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
@@ -333,18 +333,6 @@ def xdot_scaled_trig(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_
     or :func:`stage_trig` in an RK4 stage)."""
     terms = plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig)
     return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def plant_terms(x, throttle, el, ail, rdr, T, air=None):
-    """The part of :func:`xdot_scaled` that no model-error scale changes: the trigonometry,
-    the air data, the engine and every table look-up (:func:`aero_tables`).
-
-    Returns a flat tuple for :func:`plant_dynamics`; evaluating it once and the dynamics
-    twice gives the derivatives of the flown and of the nominal aircraft at one state for
-    little more than the price of one.
-    """
-    return plant_terms_trig(x, throttle, el, ail, rdr, T, air, state_trig(x))
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH)
@@ -414,7 +402,14 @@ def stage_trig(x0, trig0, x):
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
-    """:func:`plant_terms` given the state's sines and cosines ``trig`` (:func:`state_trig`)."""
+    """The part of :func:`xdot_scaled` that no model-error scale changes: the air data, the
+    engine and every table look-up (:func:`aero_tables`), given the state's sines, cosines
+    and density factor ``trig`` (:func:`state_trig`, or :func:`stage_trig` in an RK4 stage).
+
+    Returns a flat tuple for :func:`plant_dynamics`; evaluating it once and the dynamics
+    twice gives the derivatives of the flown and of the nominal aircraft at one state for
+    little more than the price of one.
+    """
     vt = x[0]
     alpha = x[1]
     beta = x[2]
@@ -449,7 +444,7 @@ def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale):
-    """The state derivative into ``xd`` from :func:`plant_terms` for an aircraft with the
+    """The state derivative into ``xd`` from :func:`plant_terms_trig` for an aircraft with the
     given scales (see :func:`xdot_scaled`, which returns the same tuple)."""
     (cbta, sbta, calp, salp, qbar, mach, pdot, t, vt_a, p_a, q_a, r_a), looked_up, angles = terms
     sth, cth, sph, cph, spsi, cpsi = angles
@@ -517,18 +512,18 @@ def gust_angles(x, air):
     """Fill ``air[9:12]`` with the changes of V (ft/s), alpha, beta (rad) that the linear gust
     ``air[3:6]`` (ft/s, body axes) makes at state ``x``: exact at ``x`` (u - u_g, v - v_g,
     w - w_g), then held over the step, as the gust itself is."""
-    if air[3] == 0.0 and air[4] == 0.0 and air[5] == 0.0:
-        air[9] = 0.0
-        air[10] = 0.0
-        air[11] = 0.0
-        return
     gust_angles_trig(x, air, math.cos(x[2]), math.sin(x[2]), math.cos(x[1]), math.sin(x[1]))
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def gust_angles_trig(x, air, cb, sb, ca, sa):
     """:func:`gust_angles` given cos beta, sin beta, cos alpha, sin alpha of ``x`` (the engine
-    has them from :func:`state_trig`); the gust must be nonzero."""
+    has them from :func:`state_trig`)."""
+    if air[3] == 0.0 and air[4] == 0.0 and air[5] == 0.0:
+        air[9] = 0.0
+        air[10] = 0.0
+        air[11] = 0.0
+        return
     vt, alpha, beta = x[0], x[1], x[2]
     ua = vt * ca * cb - air[3]
     va = vt * sb - air[4]

@@ -13,15 +13,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.core import cgutils
-from numba.core.errors import TypingError
-from numba.extending import intrinsic
+from numba import njit
 
 from smigc.f16 import kernels
 from smigc.frames import to_velocity_axes, wind_axis_angles_trig, wind_axis_rates
 from smigc.laws.observation import BF, OBS, OBS_SIZE
+from smigc.stack import stack_buffer  # noqa: F401  (the law interface's name for it)
 
 SINGULAR_TOL = 1e-9
 NOMINAL = (1.0, 1.0, 1.0, 1.0)
@@ -168,25 +165,6 @@ def _scaled_part(obs, x, xd, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca,
     obs[OBS.drag_lbf] = drag
     obs[OBS.side_force_lbf] = side
     obs[OBS.load_factor_g] = load
-
-
-@intrinsic
-def stack_buffer(typingctx, n):
-    """A buffer of ``n`` float64 (a constant) on the calling function's stack, as a pointer.
-
-    ``numba.carray(stack_buffer(54), (6, 3, 3))`` is a scratch array without the heap
-    allocation (about 30 ns) that ``np.empty`` costs at every law step. It lives until the
-    function that called ``stack_buffer`` returns: never keep it in the law's state or
-    return it. Its contents start undefined, as ``np.empty``'s.
-    """
-    if not isinstance(n, types.IntegerLiteral) or n.literal_value < 1:
-        raise TypingError("stack_buffer(n): n must be a constant positive integer")
-    size = n.literal_value
-
-    def codegen(context, builder, signature, args):
-        return cgutils.alloca_once(builder, ir.DoubleType(), size=ir.Constant(ir.IntType(64), size))
-
-    return types.CPointer(types.float64)(n), codegen
 
 
 @njit(cache=_CACHE, inline="always")
