@@ -92,7 +92,9 @@ def main() -> None:
             best[name] = min(best[name], _fly(*case)[0])
     still = best["still air"]
     steps = paper.simulation.n_steps
-    print(f"{'paper run, SMIGC, thread CPU (best of ' + str(rounds) + ')':44s} {'ms':>7s} {'/ still':>8s} {'ns/step':>8s}")
+    print(
+        f"{'paper run, SMIGC, thread CPU (best of ' + str(rounds) + ')':44s} {'ms':>7s} {'/ still':>8s} {'ns/step':>8s}"
+    )
     for name, t in best.items():
         print(f"{name:44s} {t * 1e3:7.2f} {t / still:8.3f} {(t - still) / steps * 1e9:+8.0f}")
 

@@ -24,7 +24,6 @@ import numpy as np
 from numba import njit
 
 from smigc.stack import stack_array
-
 from smigc.units import FT_TO_M, M_TO_FT
 
 _CACHE = True

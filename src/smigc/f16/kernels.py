@@ -137,10 +137,11 @@ def shifted_density_factor(sigma0, alt0, alt):
     if abs(e) > 1e-3:
         return density_factor(alt)
     p = 4.14
-    ratio = 1.0 + e * (p + e * (p * (p - 1.0) / 2.0 + e * (p * (p - 1.0) * (p - 2.0) / 6.0 + e * (
-        p * (p - 1.0) * (p - 2.0) * (p - 3.0) / 24.0 + e * (p * (p - 1.0) * (p - 2.0) * (p - 3.0) * (p - 4.0) / 120.0)
-    ))))
-    return sigma0 * ratio
+    c2 = p * (p - 1.0) / 2.0
+    c3 = p * (p - 1.0) * (p - 2.0) / 6.0
+    c4 = p * (p - 1.0) * (p - 2.0) * (p - 3.0) / 24.0
+    c5 = p * (p - 1.0) * (p - 2.0) * (p - 3.0) * (p - 4.0) / 120.0
+    return sigma0 * (1.0 + e * (p + e * (c2 + e * (c3 + e * (c4 + e * c5)))))
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -328,7 +329,9 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def xdot_scaled_trig(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale, air, trig):
+def xdot_scaled_trig(
+    x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale, air, trig
+):
     """:func:`xdot_scaled` given the state's sines and cosines ``trig`` (:func:`state_trig`,
     or :func:`stage_trig` in an RK4 stage)."""
     terms = plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig)
@@ -365,8 +368,7 @@ def _small_sincos(d):
     term left out is below 1e-21, far under round-off."""
     d2 = d * d
     sd = d * (
-        1.0
-        + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0 - d2 / 39916800.0))))
+        1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0 - d2 / 39916800.0))))
     )
     cd = 1.0 + d2 * (
         -0.5

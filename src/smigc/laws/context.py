@@ -50,7 +50,23 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
     vh = target_speed * math.cos(target_gamma)
     vv = target_speed * math.sin(target_gamma)
     observe_pair_into(
-        x, surfaces, throttle, target, vh, vv, xcg, T, xd, obs, scales, air, xd, obs, scales, False, kernels.state_trig(x)
+        x,
+        surfaces,
+        throttle,
+        target,
+        vh,
+        vv,
+        xcg,
+        T,
+        xd,
+        obs,
+        scales,
+        air,
+        xd,
+        obs,
+        scales,
+        False,
+        kernels.state_trig(x),
     )
 
 
