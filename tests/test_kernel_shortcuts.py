@@ -167,3 +167,47 @@ def test_run_steps_rejects_a_state_of_the_wrong_size():
             __import__("smigc.f16.tables", fromlist=["packed_tables"]).packed_tables(), packed.law_params,
             packed.law_state.copy(), packed.air_params, packed.air_state.copy(), M, 0, 1, np.zeros((0, E.H_SIZE)),
         )  # fmt: skip
+
+
+@njit(cache=False)
+def _small_atan(t):
+    return kernels._small_atan(t)
+
+
+def test_small_atan_matches_libm_within_2_ulp():
+    """The gust angles' arctangent series over its whole range |t| <= 1/16 (a wrong or missing
+    term shows from t ~ 1e-3 on)."""
+    for t in np.concatenate([np.linspace(-kernels.SMALL_TAN, kernels.SMALL_TAN, 20_001), [1e-300, -1e-9]]):
+        assert abs(_small_atan(t) - math.atan(t)) <= 2.0 * ULP * abs(math.atan(t))
+
+
+def _gust_reference(x, gust):
+    """ΔV, Δα, Δβ straight from the definitions: u_a = u - u_g etc. then V, α, β of them."""
+    vt, alpha, beta = x[0], x[1], x[2]
+    u = vt * math.cos(alpha) * math.cos(beta) - gust[0]
+    v = vt * math.sin(beta) - gust[1]
+    w = vt * math.sin(alpha) * math.cos(beta) - gust[2]
+    va = math.sqrt(u * u + v * v + w * w)
+    return va - vt, math.remainder(math.atan2(w, u) - alpha, 2.0 * math.pi), math.asin(v / va) - beta
+
+
+@pytest.mark.parametrize("scale_fps", [0.01, 5.0, 40.0, 300.0])
+def test_gust_angles_equal_the_definitions(scale_fps):
+    """Rotated into the velocity's axes and taken by series (small gusts) or libm (the 300 ft/s
+    gusts, beyond 1/16): the same ΔV, Δα, Δβ as the definitions, to round-off of the angles
+    themselves (the definitions lose digits subtracting two large angles; 1e-13 rad holds). Δα
+    is the principal angle, in (-π, π]."""
+    rng = np.random.default_rng(3)
+    for _ in range(2000):
+        x = np.zeros(13)
+        x[0] = rng.uniform(200.0, 1000.0)
+        x[1] = rng.uniform(-0.3, 0.8)
+        x[2] = rng.uniform(-0.3, 0.3)
+        gust = rng.normal(0.0, scale_fps, 3)
+        air = np.zeros(kernels.AIR_SIZE)
+        air[3:6] = gust
+        kernels.gust_angles(x, air)
+        dv, da, db = _gust_reference(x, gust)
+        assert air[9] == pytest.approx(dv, abs=1e-11 * x[0])
+        assert air[10] == pytest.approx(da, abs=1e-13)
+        assert air[11] == pytest.approx(db, abs=1e-13)

@@ -33,8 +33,7 @@ def noise_normal(seed, step, channel):
 
     ``channel`` must be below :data:`CHANNELS_PER_STEP`.
     """
-    key = splitmix64(splitmix64(np.uint64(seed)) + np.uint64(step) * np.uint64(64) + np.uint64(channel))
-    a = splitmix64(key)
+    a = splitmix64(draw_key(seed, step, channel))
     b = splitmix64(a)
     u1 = ((a >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740993.0)
     u2 = (b >> np.uint64(11)) * (1.0 / 9007199254740992.0)
@@ -98,6 +97,17 @@ def _unit(h):
 
 
 @njit(cache=_CACHE, inline="always")
+def draw_key(seed, step, channel):
+    """The uint64 key of (seed, step, channel) that :func:`noise_normal` and
+    :func:`normal_draw` hash their words from."""
+    return splitmix64(splitmix64(np.uint64(seed)) + np.uint64(step) * np.uint64(64) + np.uint64(channel))
+
+
+GOLDEN64 = 0x9E3779B97F4A7C15
+"""SplitMix64's increment: word j of the stream from a key is ``splitmix64(key + j GOLDEN64)``."""
+
+
+@njit(cache=_CACHE, inline="always")
 def normal_draw(seed, step, channel):
     """Standard normal draw that depends only on (seed, step, channel): the ziggurat.
 
@@ -106,7 +116,22 @@ def normal_draw(seed, step, channel):
     draws end there (no transcendental function); the wedges and the tail (beyond r ≈ 3.65,
     Marsaglia's exponential method) take more words. Exact in distribution up to round-off.
     """
-    h = splitmix64(splitmix64(np.uint64(seed)) + np.uint64(step) * np.uint64(64) + np.uint64(channel))
+    return ziggurat(draw_key(seed, step, channel))
+
+
+@njit(cache=_CACHE, inline="always")
+def stream_normal(key, j):
+    """Draw ``j`` (0, 1, ...) of the stream keyed by ``key`` (:func:`draw_key`): the ziggurat
+    started from word j of SplitMix64's own stream from the key, ``splitmix64(key + (j + 1)
+    GOLDEN64)``. One hash a draw where :func:`normal_draw` takes two (a key of its own per draw):
+    the blocks that make many draws per step (turbulence) key a step once."""
+    return ziggurat(key + np.uint64(j) * np.uint64(GOLDEN64))
+
+
+@njit(cache=_CACHE, inline="always")
+def ziggurat(h):
+    """A standard normal from the SplitMix64 chain after the uint64 ``h`` (Marsaglia & Tsang's
+    ziggurat on :data:`ZIGGURAT_LAYERS` strips; see :func:`normal_draw`)."""
     for _ in range(1000):  # a retry has probability ~1 %: the loop never runs out in practice
         h = splitmix64(h)
         i = int(h & np.uint64(ZIGGURAT_LAYERS - 1))

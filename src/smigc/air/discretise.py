@@ -15,6 +15,11 @@ _CACHE = True
 MAX_ORDER = 4
 """Largest forming-filter order of one chain (von Kármán v or w with its angular state)."""
 
+MAX_TERMS = 30
+"""Most terms of the power series: ‖A h‖ <= 1/8 reaches round-off long before."""
+_INV = np.array([0.0] + [1.0 / m for m in range(1, MAX_TERMS + 1)])
+"""1 / m: the series multiply by it (no division in their loops)."""
+
 
 @njit(cache=_CACHE, inline="always")
 def _matmul(X, Y, n, Z):
@@ -71,7 +76,7 @@ def _square(F, n, W):
 def discretise(A, B, n, dt, Phi, Qd):
     """Exact zero-order discretisation of dx = A x dt + B dW over ``dt``: see :func:`_discretise`."""
     work = np.empty((4, MAX_ORDER, MAX_ORDER))
-    a = np.empty((30, MAX_ORDER))
+    a = np.empty((MAX_TERMS, MAX_ORDER))
     _discretise(A, B, n, dt, Phi, Qd, work, a)
 
 
@@ -94,7 +99,7 @@ def _discretise(A, B, n, dt, Phi, Qd, work, a):
         Step, s.
     Phi, Qd : ndarray (MAX_ORDER, MAX_ORDER)
         Written (leading n×n block).
-    work : ndarray (4, MAX_ORDER, MAX_ORDER), a : ndarray (30, MAX_ORDER)
+    work : ndarray (4, MAX_ORDER, MAX_ORDER), a : ndarray (MAX_TERMS, MAX_ORDER)
         Work space (a refresh allocates it once for all chains).
     """
     if n == 1:
@@ -137,14 +142,16 @@ def _discretise_n(A, B, n, dt, Phi, Qd, work, a):
             term[i, j] = 0.0
         term[i, i] = 1.0
         Phi[i, i] = 1.0
-    for m in range(1, 30):
+    for m in range(1, MAX_TERMS):
         _matmul(term, Ah, n, W)
+        inv = _INV[m]
         biggest = 0.0
         for i in range(n):
             for j in range(n):
-                term[i, j] = W[i, j] / m
-                Phi[i, j] += term[i, j]
-                biggest = max(biggest, abs(term[i, j]))
+                t = W[i, j] * inv
+                term[i, j] = t
+                Phi[i, j] += t
+                biggest = max(biggest, abs(t))
         if biggest <= 1e-18:
             break
     scale0 = 0.0
@@ -152,23 +159,26 @@ def _discretise_n(A, B, n, dt, Phi, Qd, work, a):
         a[0, i] = B[i]
         scale0 = max(scale0, abs(B[i]))
     count = 1
-    for m in range(1, 30):
+    for m in range(1, MAX_TERMS):
+        inv = _INV[m]
         biggest = 0.0
         for i in range(n):
             acc = 0.0
             for j in range(n):
                 acc += Ah[i, j] * a[m - 1, j]
-            a[m, i] = acc / m
+            a[m, i] = acc * inv
             biggest = max(biggest, abs(a[m, i]))
         count = m + 1
         if biggest <= 1e-18 * scale0:
             break
-    for i in range(count):
-        for j in range(count - i):  # a_i a_jᵀ ~ ‖A h‖^(i+j) / (i! j!): past round-off beyond i + j = count
-            c = h / (i + j + 1)
+    for total in range(count):  # a_i a_jᵀ ~ ‖A h‖^(i+j) / (i! j!): past round-off beyond i + j = count
+        c = h * _INV[total + 1]
+        for i in range(total + 1):
+            j = total - i
             for r in range(n):
+                cr = c * a[i, r]
                 for q in range(r, n):
-                    Qd[r, q] += c * a[i, r] * a[j, q]
+                    Qd[r, q] += cr * a[j, q]
     for r in range(n):
         for q in range(r + 1, n):
             Qd[q, r] = Qd[r, q]

@@ -517,23 +517,65 @@ def gust_angles(x, air):
     gust_angles_trig(x, air, math.cos(x[2]), math.sin(x[2]), math.cos(x[1]), math.sin(x[1]))
 
 
+SMALL_TAN = 0.0625
+"""Largest |tan| of a gust's angle change that :func:`_small_atan` takes by its series."""
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def _small_atan(t):
+    """atan t for |t| <= 1/16 from its Taylor series through t^15: the first term left out,
+    t^17 / 17, is below 2e-19 |t| (under half an ulp)."""
+    t2 = t * t
+    return t * (
+        1.0
+        + t2
+        * (
+            -1.0 / 3.0
+            + t2
+            * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0 + t2 * (1.0 / 13.0 - t2 / 15.0)))))
+        )
+    )
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def _angle_change(y, x):
+    """atan2(y, x) for the small angle between two directions (x > 0 when it is small): the
+    series for |y| <= x / 16, libm beyond."""
+    if x > 0.0 and abs(y) <= SMALL_TAN * x:
+        return _small_atan(y / x)
+    return math.atan2(y, x)
+
+
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def gust_angles_trig(x, air, cb, sb, ca, sa):
     """:func:`gust_angles` given cos beta, sin beta, cos alpha, sin alpha of ``x`` (the engine
-    has them from :func:`state_trig`)."""
-    if air[3] == 0.0 and air[4] == 0.0 and air[5] == 0.0:
+    has them from :func:`state_trig`).
+
+    The changes come straight from the air-relative velocity (u_a, v_a, w_a) rotated into the
+    inertial velocity's own axes, not as differences of two large angles: with r = |(u_a, w_a)|,
+    d_alpha = atan2(w_a cos a - u_a sin a, u_a cos a + w_a sin a) (the angle of (u_a, w_a) less
+    alpha), d_beta = atan2(v_a cos b - r sin b, r cos b + v_a sin b) (beta_a = atan2(v_a, r)
+    less beta), and dV = (V_a^2 - V^2) / (V_a + V) = (|g|^2 - 2 V e.g) / (V_a + V) with e the
+    velocity's unit vector. The gust's angles are small, so their arctangents are short series.
+    """
+    gu, gv, gw = air[3], air[4], air[5]
+    if gu == 0.0 and gv == 0.0 and gw == 0.0:
         air[9] = 0.0
         air[10] = 0.0
         air[11] = 0.0
         return
-    vt, alpha, beta = x[0], x[1], x[2]
-    ua = vt * ca * cb - air[3]
-    va = vt * sb - air[4]
-    wa = vt * sa * cb - air[5]
-    vt_a = math.sqrt(ua * ua + va * va + wa * wa)
-    air[9] = vt_a - vt
-    air[10] = math.atan2(wa, ua) - alpha
-    air[11] = math.asin(min(1.0, max(-1.0, va / vt_a))) - beta
+    vt = x[0]
+    eu = ca * cb
+    ew = sa * cb
+    ua = vt * eu - gu
+    va = vt * sb - gv
+    wa = vt * ew - gw
+    r2 = ua * ua + wa * wa
+    r = math.sqrt(r2)
+    vt_a = math.sqrt(r2 + va * va)
+    air[9] = (gu * gu + gv * gv + gw * gw - 2.0 * vt * (eu * gu + sb * gv + ew * gw)) / (vt_a + vt)
+    air[10] = _angle_change(wa * ca - ua * sa, ua * ca + wa * sa)
+    air[11] = _angle_change(va * cb - r * sb, r * cb + va * sb)
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH)
