@@ -2,8 +2,9 @@
 
 ``python benchmarks/bench_air.py [--quick]`` prints one row per case (≤ 100 columns):
 the bare loop, everything off, steady wind with log shear, Dryden and von Kármán turbulence (with the angular
-gusts) at a fixed airspeed and altitude, the same with the airspeed swept ±10 % (coefficients
-refreshed at 1 % changes), with a refresh forced every step, and the yardstick of one RK4 step's
+gusts) at a fixed airspeed and altitude, called every 0.02 s as the engine does, the same with the
+airspeed swept ±10 % (more or fewer field samples a call; no refresh: the filters are stepped in
+distance), with a refresh forced every call, and the yardstick of one RK4 step's
 plant work, four ``smigc.f16.kernels.xdot`` calls. Each figure is the best of interleaved
 repeats in thread CPU time (the machine is shared), loop overhead included.
 
@@ -34,7 +35,9 @@ from smigc.air import kernels as ak  # noqa: E402
 from smigc.f16 import kernels as f16  # noqa: E402
 from smigc.f16.tables import packed_tables  # noqa: E402
 
-STEP_S = 0.01
+STEP_S = 0.02
+"""The interval between calls: the engine calls the block every 2 plant steps of 0.01 s (at 500 ft/s,
+10 ft flown: one sample of the frozen turbulence field per call at its default spacing)."""
 V_FPS = 500.0
 ALT_FT = 5000.0
 CHECK_X = np.array([500.0, 0.5, -0.2, -1.0, 1.0, -1.0, 0.7, -0.8, 0.9, 1000.0, 900.0, 10000.0, 90.0])
@@ -42,16 +45,22 @@ CHECK_U = np.array([0.9, 20.0, -15.0, -20.0])
 
 
 @njit(cache=False)
-def _air_loop(params, state, m, sweep):
-    """``m`` air_step calls at 500 ft/s, 5000 ft (airspeed swept ±sweep over 2000 steps); checksum."""
+def _air_loop(params, state, m, sweep, flown):
+    """``m`` air_step calls at 500 ft/s, 5000 ft (airspeed swept ±sweep over 2000 calls); checksum.
+
+    ``flown`` (1,) carries the distance (ft) from one call of this loop to the next, as the
+    block's state carries its field samples: the repeats fly on.
+    """
     out = np.empty(ak.AIR_OUT_SIZE)
     acc = 0.0
+    d = flown[0]
     for k in range(m):
         v = V_FPS * (1.0 + sweep * math.sin(k * (2.0 * math.pi / 2000.0)))
-        t = k * STEP_S
-        ak.air_step(params, state, k, t, ALT_FT, v, V_FPS * t, out)
+        ak.air_step(params, state, k, k * STEP_S, ALT_FT, v, d, out)
+        d += v * STEP_S
         for i in range(ak.AIR_OUT_SIZE):
             acc += out[i]
+    flown[0] = d
     return acc
 
 
@@ -97,7 +106,7 @@ def _cases() -> dict[str, tuple[np.ndarray, float]]:
         "von Karman, fixed V": (pack(None, karman, None, STEP_S), 0.0),
         "Dryden, V swept +-10 %": (pack(None, dryden, None, STEP_S), 0.1),
         "von Karman, V swept +-10 %": (pack(None, karman, None, STEP_S), 0.1),
-        "Dryden, refresh every step": (every, 0.0),
+        "Dryden, refresh every call": (every, 0.0),
     }
 
 
@@ -133,8 +142,9 @@ def measure(quick: bool = False) -> list[tuple[str, Timing, float]]:
     states = {}
     for name, (params, sweep) in _cases().items():
         states[name] = initial_state(params)
-        _air_loop(params, initial_state(params), 10, sweep)  # compile
-        fns[name] = lambda p=params, s=sweep, n=name: _air_loop(p, states[n], m, s)
+        _air_loop(params, initial_state(params), 10, sweep, np.zeros(1))  # compile
+        flown = np.zeros(1)
+        fns[name] = lambda p=params, s=sweep, n=name, f=flown: _air_loop(p, states[n], m, s, f)
     off = pack(None, None, None, STEP_S)
     off_state = initial_state(off)
     _bare_loop(off, off_state, 10, 0.0)

@@ -37,8 +37,12 @@ def run(params, n, altitude_ft=3000.0, airspeed_fps=V_FPS, state=None, k0=0):
     return out, state
 
 
+SPACING_M = V_FPS * STEP_S * FT
+"""One field sample per call at the tests' airspeed, so that a call's output is a new sample."""
+
+
 def turbulence(**kw):
-    return pack(None, TurbulenceConfig(**kw), None, STEP_S)
+    return pack(None, TurbulenceConfig(**{"sample_spacing_m": SPACING_M, **kw}), None, STEP_S)
 
 
 # ---- seeds and chunking ---------------------------------------------------------------------
@@ -139,7 +143,7 @@ def test_explicit_sigma_and_length():
 
 
 def test_angular_switch():
-    params = pack(None, TurbulenceConfig(angular=False, seed=4), None, STEP_S)
+    params = turbulence(angular=False, seed=4)
     out, _ = run(params, 2000)
     assert np.all(out[:, 6:9] == 0.0) and np.all(out[:, 3:6].std(axis=0) > 0.0)
     assert np.array_equal(out[:, 3], run(turbulence(seed=4), 2000)[0][:, 3])  # u does not depend on it
@@ -163,76 +167,86 @@ def test_rotary_gusts_are_the_fields_gradients(model):
 
 
 # ---- time-varying airspeed and altitude -------------------------------------------------------
-def test_coefficients_refresh_when_speed_or_altitude_change():
-    params = turbulence(model="von-karman", intensity="moderate", seed=5)
+def fly(params, speeds_fps, altitudes_ft, distance0_ft=0.0):
+    """air_step along a flight of the given per-call airspeeds and altitudes (distance by the
+    rectangle rule, as the engine does); returns the outputs, the distances and the state."""
     state = initial_state(params)
     out = np.empty(AIR_OUT_SIZE)
+    outs, distances = [], []
+    d = distance0_ft
+    for k, (v, h) in enumerate(zip(speeds_fps, altitudes_ft, strict=True)):
+        air_step(params, state, k, k * STEP_S, h, v, d, out)
+        outs.append(out.copy())
+        distances.append(d)
+        d += v * STEP_S
+    return np.array(outs), np.array(distances), state
+
+
+def test_coefficients_refresh_when_the_altitude_changes_and_never_for_speed():
+    params = turbulence(model="von-karman", intensity="moderate", seed=5)
     n = 3000
-    for k in range(n):
-        v = 400.0 + 200.0 * k / n
-        h = 500.0 + 3000.0 * k / n  # across the low, medium and high altitude models
-        air_step(params, state, k, k * STEP_S, h, v, 0.0, out)
-        assert np.all(np.isfinite(out))
-    refreshes = state[ak.S_REFRESHES]
-    assert 20 < refreshes < 400
+    speeds = 400.0 + 200.0 * np.arange(n) / n
+    climb = 500.0 + 3000.0 * np.arange(n) / n  # across the low, medium and high altitude models
+    out, _, state = fly(params, speeds, climb)
+    assert np.all(np.isfinite(out))
+    assert 20 < state[ak.S_REFRESHES] < 400
+    _, _, level = fly(params, speeds, np.full(n, 3000.0))
+    assert level[ak.S_REFRESHES] == 1  # the filters are stepped in distance: V never refreshes them
     params_every = params.copy()
     params_every[ak.P_REFRESH_TOL] = 0.0
-    state = initial_state(params_every)
-    for k in range(50):
-        air_step(params_every, state, k, k * STEP_S, 3000.0, 500.0, 0.0, out)
-    assert state[ak.S_REFRESHES] == 50
+    _, _, every = fly(params_every, np.full(50, 500.0), np.full(50, 3000.0))
+    assert every[ak.S_REFRESHES] == 50
 
 
 @pytest.mark.parametrize("model", ["dryden", "von-karman"])
-def test_speed_refresh_equals_a_full_refresh(model):
-    """A speed-only refresh (Φ and Q_d carried along the distance flown per update) gives the
-    coefficients a full refresh computes at the new airspeed, to round-off, also after a
-    climb of 40 refreshes up and 20 down; a wrong scaling with V would be off by ~1 %."""
-    params = turbulence(model=model, intensity="moderate", seed=3)
-    full = initial_state(params)
-    ak.refresh(params, full, 500.0, 3000.0)
-    carried = full.copy()
-    v = 500.0
-    for step in range(60):
-        v *= 1.011 if step < 40 else 0.985
-        ak.refresh_speed(params, carried, v)
-        fresh = full.copy()
-        ak.refresh(params, fresh, v, 3000.0)
-        for chain in range(ak.N_CHAINS):
-            base = ak.S_CHAIN0 + chain * ak.CHAIN_STRIDE
-            coefficients = slice(base + ak.C_PHI, base + ak.C_LIN)  # Φ, then G (the Cholesky factor of Q_d)
-            scale = np.abs(fresh[coefficients]).max()
-            assert np.abs(carried[coefficients] - fresh[coefficients]).max() <= 1e-11 * max(scale, 1e-300)
-    assert carried[ak.S_V_FPS] == v
+def test_the_field_is_frozen_whatever_the_speed(model):
+    """Flown at 300, 700 and 1500 ft/s (3, 7 and 15 ft a call against a 10 ft spacing: calls
+    that pass no sample, one, or two), the aircraft meets the same field at the same distance,
+    bit for bit, rotary gusts included (they are gradients of the field in distance)."""
+    params = pack(None, TurbulenceConfig(model=model, intensity="moderate", seed=9), None, STEP_S)
+    spacing_ft = params[ak.P_SPACING_FT]
+    assert spacing_ft == pytest.approx(10.0)  # a third of the F-16's 30 ft wingspan
+    fields = []
+    for v in (300.0, 700.0, 1500.0):
+        n = int(6000.0 / (v * STEP_S))
+        out, d, _ = fly(params, np.full(n, v), np.full(n, 4000.0), distance0_ft=123.0)
+        sample = np.floor((d - 123.0) / spacing_ft + 1e-9).astype(int)
+        first = np.unique(sample, return_index=True)[1]
+        fields.append(dict(zip(sample[first], out[first, 3:9], strict=True)))
+    slow, mid, fast = fields
+    common = sorted(set(slow) & set(mid) & set(fast))
+    assert len(common) > 250 and len(fast) < len(mid) == len(slow)  # 15 ft a call skips samples
+    for j in common:
+        assert np.array_equal(slow[j], mid[j]) and np.array_equal(slow[j], fast[j])
+    assert len({tuple(v) for v in slow.values()}) == len(slow)  # every sample is a new draw
 
 
-def test_speed_changes_alone_take_the_speed_refresh():
-    """At constant altitude only the airspeed moves: every refresh after the first is a speed refresh."""
-    params = turbulence(model="dryden", intensity="moderate", seed=4)
-    state = initial_state(params)
-    out = np.empty(AIR_OUT_SIZE)
-    air_step(params, state, 0, 0.0, 3000.0, 500.0, 0.0, out)
-    assert ak._refresh_needed(params, state, 500.0 * 1.02, 3000.0) == ak.REFRESH_SPEED
-    assert ak._refresh_needed(params, state, 500.0 * 1.001, 3000.0) == ak.REFRESH_NONE
-    assert ak._refresh_needed(params, state, 500.0, 9000.0) == ak.REFRESH_FULL
+def test_sample_spacing_changes_the_field_but_not_its_statistics():
+    """A 5 ft spacing samples the same spectrum twice as densely: another sequence with the
+    standard's σ_w."""
+    n = 200_000
+    coarse = pack(None, TurbulenceConfig(intensity="moderate", seed=21), None, STEP_S)
+    fine = pack(None, TurbulenceConfig(intensity="moderate", seed=21, sample_spacing_m=1.524), None, STEP_S)
+    a, _, _ = fly(coarse, np.full(n, 1000.0), np.full(n, 5000.0))  # 10 ft a call: every sample
+    b, _, _ = fly(fine, np.full(n, 500.0), np.full(n, 5000.0))  # 5 ft a call: every sample
+    sigma_w = 10.6 + 1250.0 / 3750.0 * (10.1 - 10.6)
+    assert a[:, 5].std() == pytest.approx(sigma_w, rel=0.08)
+    assert b[:, 5].std() == pytest.approx(sigma_w, rel=0.08)
+    assert not np.allclose(a[:1000, 5], b[:1000, 5])
 
 
 def test_variance_holds_while_the_airspeed_varies():
-    """V swept 350..650 ft/s (period 20 s, ~20 refreshes per 1000 steps): σ_w stays the standard's.
+    """V swept 350..650 ft/s (period 20 s): σ_w stays the standard's, with no refresh after the
+    first (the field is stepped in distance).
 
     400 000 steps: the sample σ has a relative standard deviation of about 2 %; 8 % tolerance.
     """
     params = turbulence(intensity="moderate", seed=21)
-    state = initial_state(params)
     n = 400_000
-    out = np.empty(AIR_OUT_SIZE)
-    w = np.empty(n)
-    for k in range(n):
-        v = 500.0 + 150.0 * math.sin(2.0 * math.pi * k / 2000.0)
-        air_step(params, state, k, k * STEP_S, 5000.0, v, 0.0, out)
-        w[k] = out[5]
-    assert w.std() == pytest.approx(10.6 + 1250.0 / 3750.0 * (10.1 - 10.6), rel=0.08)
-    assert state[ak.S_REFRESHES] > 1000
+    speeds = 500.0 + 150.0 * np.sin(2.0 * np.pi * np.arange(n) / 2000.0)
+    out, _, state = fly(params, speeds, np.full(n, 5000.0))
+    assert out[:, 5].std() == pytest.approx(10.6 + 1250.0 / 3750.0 * (10.1 - 10.6), rel=0.08)
+    assert state[ak.S_REFRESHES] == 1
 
 
 def test_discretisation_is_exact_for_a_first_order_filter():
@@ -384,6 +398,9 @@ def test_everything_off_is_a_flag_and_zeros():
         (TurbulenceConfig, {"sigma_mps": -1.0, "length_m": 100.0}, "sigma_mps"),
         (TurbulenceConfig, {"seed": -1}, "seed"),
         (TurbulenceConfig, {"angular": "sometimes"}, "angular"),
+        (TurbulenceConfig, {"sample_spacing_m": 0.0}, "sample_spacing_m"),
+        (TurbulenceConfig, {"sample_spacing_m": float("nan")}, "sample_spacing_m"),
+        (TurbulenceConfig, {"sample_spacing_m": 12.0}, "sample_spacing_m"),  # beyond the 9.1 m wingspan
         (GustConfig, {"length_m": 0.0}, "length_m"),
         (GustConfig, {"start_s": -1.0}, "start_s"),
         (GustConfig, {"amplitude_mps": float("inf")}, "amplitude_mps"),
@@ -422,3 +439,33 @@ def test_pack_rejects_a_bad_step():
         pack(None, None, None, 0.0)
     with pytest.raises(ValueError, match="^air_params:"):
         initial_state(np.zeros(3))
+
+
+@njit(cache=False)
+def _stream_grid(seed, n):
+    out = np.empty((n, 3))
+    for k in range(n):
+        key = rng.draw_key(seed, k, 0)
+        out[k, 0] = rng.stream_normal(key, 0)
+        out[k, 1] = rng.stream_normal(key, 1)
+        out[k, 2] = rng.stream_normal(key, 10)
+    return out
+
+
+def test_stream_draws_are_standard_normal_and_independent():
+    """The turbulence's draws (one key per field sample, then SplitMix64's stream from it):
+    N(0, 1) within the estimate's spread, uncorrelated across the stream and across keys, with
+    the ziggurat's tail; one hash a draw where :func:`normal_draw`'s channels take two."""
+    from scipy.stats import kstest
+
+    draws = _stream_grid(5, 100_000)
+    assert np.abs(draws.mean(axis=0)).max() < 0.015
+    assert draws.std(axis=0) == pytest.approx([1.0, 1.0, 1.0], abs=0.01)
+    c = np.corrcoef(draws.T)
+    assert np.abs(c[np.triu_indices(3, 1)]).max() < 0.015
+    assert abs(np.corrcoef(draws[1:, 0], draws[:-1, 0])[0, 1]) < 0.015  # key k against k - 1
+    for column in draws.T:
+        assert kstest(column, "norm").pvalue > 1e-3
+    assert np.mean(np.abs(draws) > 3.0) == pytest.approx(0.0026998, rel=0.15)
+    assert draws[7, 0] == normal_draw(5, 7, 0)  # the stream's draw 0 is channel 0's draw
+    assert draws[7, 1] != normal_draw(5, 7, 1)  # later draws follow the key's stream, not the channels

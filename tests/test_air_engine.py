@@ -174,6 +174,8 @@ BAD = [
     ("[wind]\nspeed_mps = -3.0\n", "wind.speed_mps"),
     ('[turbulence]\nmodel = "kolmogorov"\n', "turbulence.model"),
     ('[turbulence]\nintensity = "extreme"\n', "turbulence.intensity"),
+    ("[turbulence]\nsample_spacing_m = -1.0\n", "turbulence.sample_spacing_m"),
+    ("[turbulence]\nsample_spacing_m = 20.0\n", "turbulence.sample_spacing_m"),
     ("[gust]\nstart_s = 120.0\nlength_m = 5000.0\namplitude_mps = 5.0\n", "gust.length_m"),
     ("[sensors]\nlatency_s = -0.01\n", "sensors.latency_s"),
     ("[sensors]\nlatency_s = 500.0\n", "sensors.latency_s"),

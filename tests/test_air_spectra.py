@@ -131,7 +131,9 @@ def band_ratios(f_hz, measured, reference, f_max_hz, min_bins=32):
 @functools.cache
 def generated(model: str) -> np.ndarray:
     """The long sequence of one model (computed once per test session)."""
-    params = pack(None, TurbulenceConfig(model=model, intensity="moderate", seed=11), None, STEP_S)
+    spacing_m = V_FPS * STEP_S * 0.3048  # one field sample a step: the sequence is sampled at FS_HZ
+    config = TurbulenceConfig(model=model, intensity="moderate", seed=11, sample_spacing_m=spacing_m)
+    params = pack(None, config, None, STEP_S)
     state = initial_state(params)
     out = np.empty((N_STEPS, ak.AIR_OUT_SIZE))
     ak.air_sequence(params, state, 0, N_STEPS, ALT_FT, V_FPS, out)

@@ -65,10 +65,13 @@ def pack(
     wind, turbulence, gust : config or None
         None (or a zero wind, ``model = "none"``) switches a part off.
     step_s : float
-        The plant's fixed step, s: the forming filters are discretised exactly at it.
+        The interval between the block's calls, s (the discrete gust starts on it). The
+        turbulence does not depend on it: its forming filters are discretised exactly over the
+        turbulence config's sample spacing, in distance.
     refresh_tolerance : float
-        Relative change of airspeed (or of altitude, floor 100 ft) after which the filters'
-        discrete coefficients are recomputed; 0 recomputes them every step.
+        Relative change of σ or L (checked once the altitude has moved by this fraction, floor
+        100 ft) after which the filters' discrete coefficients are recomputed; 0 recomputes them
+        every call.
 
     Returns
     -------
@@ -108,6 +111,7 @@ def pack(
         p[ak.P_TURB_ANGULAR] = 1.0 if turbulence.angular else 0.0
         p[ak.P_TURB_SEED] = float(turbulence_seed(turbulence.seed))
         p[ak.P_WINGSPAN_FT] = turbulence.wingspan_m * M_TO_FT
+        p[ak.P_SPACING_FT] = turbulence.effective_spacing_m * M_TO_FT
     if gust is not None and gust.amplitude_mps != 0.0:
         p[ak.P_GUST_ON] = 1.0
         p[ak.P_GUST_START_S] = gust.start_s

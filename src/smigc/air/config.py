@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from smigc.config_base import Finite, NonNegative, Positive, _Strict
 
@@ -76,10 +76,15 @@ class TurbulenceConfig(_Strict):
     seed: Seed = 0
     wingspan_m: Positive = F16_WINGSPAN_M
     update_every_steps: Annotated[int, Field(strict=True, ge=1, le=10)] = 2
-    """The disturbance block runs every this many plant steps, its output held in between, and
-    its forming filters are discretised exactly at that interval: 2 at the plant's 100 Hz gives
-    turbulence sampled at 50 Hz (content to 25 Hz, far above the F-16's rigid-body modes and
-    the angular gusts' corner near 2 Hz) for half the cost of the draws."""
+    """The disturbance block runs every this many plant steps, its output held in between: 2 at
+    the plant's 100 Hz updates the disturbance at 50 Hz (content to 25 Hz, far above the F-16's
+    rigid-body modes and the angular gusts' corner near 2 Hz)."""
+    sample_spacing_m: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] | None = None
+    """Distance flown between two samples of the frozen turbulence field, m (none: a third of
+    ``wingspan_m``, 3.05 m for the F-16: about three samples over the shortest gust scale, the
+    rotary gusts' 3b/π, whatever the speed; at 152 m/s and ``update_every_steps = 2`` one sample
+    an update). The forming filters are discretised exactly over it, so no airspeed change ever
+    recomputes them."""
 
     @model_validator(mode="after")
     def _one_way_to_size(self):
@@ -91,6 +96,22 @@ class TurbulenceConfig(_Strict):
         if explicit == (True, True) and self.intensity is not None:
             raise ValueError("intensity: give either intensity or sigma_mps with length_m, not both")
         return self
+
+    @field_validator("sample_spacing_m")
+    @classmethod
+    def _spacing_within_the_wingspan(cls, spacing, info):
+        wingspan = info.data.get("wingspan_m")
+        if spacing is not None and wingspan is not None and spacing > wingspan:
+            raise ValueError(
+                f"{spacing} m is longer than wingspan_m ({wingspan} m): the rotary gusts' shortest "
+                "scale, 3b/π, would span less than one sample"
+            )
+        return spacing
+
+    @property
+    def effective_spacing_m(self) -> float:
+        """The frozen field's sample spacing, m (``sample_spacing_m``, or a third of the wingspan)."""
+        return self.sample_spacing_m if self.sample_spacing_m is not None else self.wingspan_m / 3.0
 
     @property
     def effective_intensity(self) -> str | None:

@@ -13,15 +13,18 @@ Block interface
     coefficients, the gust's start). The engine carries it between chunks; it is the block's
     whole memory.
 ``air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_ft, out)``
-    Compiled; call once per plant step, at the step's start, with
+    Compiled; call once per update (every ``step_s`` of :func:`smigc.air.pack`), at its start, with
 
-    - ``k`` (int): the step index (t_s = k step_s); the turbulence noise is keyed by it, so a seed
-      gives the same sequence whatever the chunking, threads or workers;
-    - ``t_s`` (float, s): the time at the step's start (starts the gust);
+    - ``k`` (int): the update's index (t_s = k step_s); kept for blocks keyed by time (the
+      turbulence is keyed by its field samples, below);
+    - ``t_s`` (float, s): the time at the update's start (starts the gust);
     - ``altitude_ft`` (ft above the flat ground), ``airspeed_fps`` (true airspeed, ft/s, relative
-      to the steady wind): where and how fast the aircraft flies at t_s;
-    - ``distance_ft`` (ft): the distance flown through the air since the start, ∫ V dt (the
-      1−cosine gust is a function of distance, MIL-F-8785C 3.7.3);
+      to the steady wind): where and how fast the aircraft flies at t_s (the turbulence needs
+      only the altitude: its field is frozen, a function of distance);
+    - ``distance_ft`` (ft): the distance flown through the air since the start, ∫ V dt. The
+      1−cosine gust is a function of it (MIL-F-8785C 3.7.3), and so is the turbulence: a frozen
+      field sampled every ``P_SPACING_FT`` of flight, sample j drawn from a counter keyed by j,
+      so a seed gives the same field whatever the chunking, threads, workers or speed;
     - ``out`` (float64, at least :data:`AIR_OUT_SIZE`): written, the disturbance to hold
       (zero-order) over the step [t_s, t_s + step_s):
 
@@ -34,10 +37,12 @@ Block interface
       6, 7, 8      OUT_GUST_P/Q/R_RPS       turbulence rotation rates p_g, q_g, r_g, body, rad/s
       ===========  =======================  ====================================================
 
-    It then advances the forming filters from t_s to t_s + step_s. The turbulence is stationary
-    from the first call on (its filter states start from their stationary distribution). Call
-    it exactly once per step, k = 0, 1, 2, … in order, carrying ``air_state`` across chunks:
-    the state is what makes step k + 1 follow step k (a repeated k repeats its draws).
+    The turbulence written is the field's last sample at or behind ``distance_ft``: the call
+    first advances the forming filters over every sample passed since the last call (none, one
+    or several). It is stationary from the first call on (the filter states start from their
+    stationary distribution, at the first call's distance). Call it with non-decreasing
+    distances, carrying ``air_state`` across chunks: the state is what makes a call follow the
+    one before.
 
 With everything off (``air_params[P_ON] == 0``, tested first) ``air_step`` zeroes ``out`` and
 returns; an engine may also test that flag itself and skip the call.
@@ -57,16 +62,14 @@ from numba import njit
 
 from smigc.air.discretise import (
     MAX_ORDER,
+    MAX_TERMS,
     _add_congruence,
-    _congruence,
     _discretise,
-    _matmul,
     _square,
     cholesky_psd,
-    symmetrize,
 )
 from smigc.air.milspec import sigma_length_fps_ft
-from smigc.rng import normal_draw
+from smigc.rng import draw_key, stream_normal
 from smigc.stack import stack_array
 
 _CACHE = True
@@ -100,11 +103,13 @@ _CACHE = True
     P_GUST_DIR_Y,
     P_GUST_DIR_Z,
     P_GUST_SHAPE,
+    P_SPACING_FT,
     P_SIZE,
-) = range(28)
+) = range(29)
 """Parameter indices. Codes: shear 0 none, 1 power, 2 log; turbulence model 0 none, 1 Dryden,
 2 von Kármán; intensity 0 explicit σ/L, 1 light, 2 moderate, 3 severe; gust shape 0
-one-minus-cosine, 1 ramp."""
+one-minus-cosine, 1 ramp. ``P_STEP_S`` is the interval between calls (s), ``P_SPACING_FT`` the
+distance between the frozen turbulence field's samples (ft)."""
 
 # ---- outputs -----------------------------------------------------------------------------------
 (
@@ -123,8 +128,9 @@ one-minus-cosine, 1 ramp."""
 # ---- state vector ------------------------------------------------------------------------------
 S_FRESH = 0
 """1 until the first step has drawn the filters' stationary start."""
-S_V_FPS = 1
-"""Airspeed at which the filter coefficients were last computed, ft/s."""
+S_GRID0_FT = 1
+"""Distance flown at the first call, ft: the turbulence field's sample j lies at S_GRID0_FT + j
+spacing."""
 S_ALT_FT = 2
 """Altitude at which σ and L were last compared with those of the coefficients, ft."""
 S_GUST_STARTED = 3
@@ -136,7 +142,13 @@ S_SIGMA_LENGTH = 6
 """σ_u, σ_v, σ_w (ft/s), L_u, L_v, L_w (ft) the coefficients were computed with (6 slots)."""
 S_SIGMA_LENGTH_NOW = 12
 """Work slots: σ and L at the current altitude (6 slots)."""
-S_CHAIN0 = 18
+S_GRID_J = 18
+"""Index j of the field sample the filter states hold (the last one the aircraft has passed)."""
+S_NEXT_FT = 19
+"""Distance at which sample j + 1 is passed (less the slack :data:`GRID_SLACK`), ft."""
+S_FIELD = 20
+"""The turbulence at sample j: u_g, v_g, w_g (ft/s), p_g, q_g, r_g (rad/s), body axes (6 slots)."""
+S_CHAIN0 = 26
 # Inside one chain's block: order, filter state x, transition Φ, noise factor G (Q_d = G Gᵀ),
 # output rows of the linear (or p) gust and of the angular gust the chain also drives.
 C_ORDER = 0
@@ -155,12 +167,16 @@ Only draws are written to its first DRAWS_MAX slots (zero beyond the step's draw
 DRAWS_MAX = N_CHAINS * MAX_ORDER
 S_SIZE = S_SCRATCH + DRAWS_MAX + MAX_ORDER
 START_CHANNEL_OFFSET = 32
-"""Step k's draws are :func:`smigc.rng.normal_draw` at channels 0, 1, ... (one per filter state,
-across the chains in order u, v, w, p); the stationary start uses channels 32, 33, ... of the
-first step. The seed is not the sensors' (:func:`smigc.air.turbulence_seed`)."""
+"""Sample j's draws are the stream :func:`smigc.rng.stream_normal` keyed by ``draw_key(seed, j, 0)``,
+draws 0, 1, ... (one per filter state, across the chains in order u, v, w, p); the stationary
+start (sample 0) uses the stream keyed at channel 32. The seed is not the sensors'
+(:func:`smigc.air.turbulence_seed`)."""
 
 V_MIN_FPS = 1.0
 """Airspeed floor of the filters (the spectra are functions of ω / V)."""
+GRID_SLACK = 1e-9
+"""A sample is passed once the distance is within this fraction of a spacing of it (round-off
+in the distance must not move a sample by a call)."""
 ALT_REFRESH_FLOOR_FT = 100.0
 """The altitude change that refreshes σ, L is ``tol * max(alt, this)``."""
 
@@ -383,10 +399,13 @@ def _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl):
     return n + 1
 
 
+DISTANCE_SPEED = 1.0
+"""The filters are stepped in distance: their "airspeed" is 1 ft per ft (:func:`refresh`)."""
+
 _MAT = MAX_ORDER * MAX_ORDER
-_MATS_8, _MATS_12 = 8 * _MAT, 12 * _MAT
+_MATS_8 = 8 * _MAT
 _VECS_4 = 4 * MAX_ORDER
-_SERIES = 30 * MAX_ORDER
+_SERIES = MAX_TERMS * MAX_ORDER
 _START_DRAWS = N_CHAINS * MAX_ORDER + 1
 """Sizes of the refreshes' stack scratch (:func:`smigc.stack.stack_array`): the block runs without
 numba's reference counting, so nothing in it allocates."""
@@ -401,24 +420,25 @@ def _zeroed(a):
 
 
 @njit(cache=_CACHE, _nrt=False)
-def refresh(params, state, airspeed_fps, altitude_ft):
-    """Recompute every chain's exact discrete coefficients at this airspeed (ft/s) and altitude (ft)."""
+def refresh(params, state, altitude_ft):
+    """Recompute every chain's exact discrete coefficients over one sample spacing at this
+    altitude (ft): the filters in distance, i.e. at V = 1 ft/s over a "step" of the spacing in ft
+    (Φ and Q_d depend on V Δt alone, docs/air.md §5)."""
     mats = stack_array(_MATS_8).reshape((8, MAX_ORDER, MAX_ORDER))
     vecs = stack_array(_VECS_4).reshape((4, MAX_ORDER))
-    a = stack_array(_SERIES).reshape((30, MAX_ORDER))
+    a = stack_array(_SERIES).reshape((MAX_TERMS, MAX_ORDER))
     sl = stack_array(6)
     A = mats[0]
     B, c_lin, c_ang = vecs[0], vecs[1], vecs[2]
-    dt = params[P_STEP_S]
+    spacing_ft = params[P_SPACING_FT]
     _sigma_length(params, altitude_ft, sl)
     for chain in range(N_CHAINS):
-        n = _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl)
+        n = _filter_matrices(params, chain, DISTANCE_SPEED, A, B, c_lin, c_ang, sl)
         state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER] = n
         if n > 0:
-            _store_chain(state, chain, n, A, B, c_lin, c_ang, dt, mats[1:], a)
+            _store_chain(state, chain, n, A, B, c_lin, c_ang, spacing_ft, mats[1:], a)
     for i in range(6):
         state[S_SIGMA_LENGTH + i] = sl[i]
-    state[S_V_FPS] = airspeed_fps
     state[S_ALT_FT] = altitude_ft
     state[S_REFRESHES] += 1.0
 
@@ -437,7 +457,7 @@ def _load_chain(state, base, n, Phi, Q):
 
 
 @njit(cache=_CACHE, _nrt=False)
-def _stationary_start(params, state, k):
+def _stationary_start(params, state):
     """Draw every chain's state from its stationary covariance P = Σ_m Φ^m Q_d Φ^mᵀ (by doubling)."""
     F = _zeroed(stack_array(_MAT)).reshape((MAX_ORDER, MAX_ORDER))
     P = _zeroed(stack_array(_MAT)).reshape((MAX_ORDER, MAX_ORDER))
@@ -445,7 +465,7 @@ def _stationary_start(params, state, k):
     Z = stack_array(_MAT).reshape((MAX_ORDER, MAX_ORDER))
     Gs = _zeroed(stack_array(_MAT)).reshape((MAX_ORDER, MAX_ORDER))
     draws = stack_array(_START_DRAWS)
-    _draws(np.int64(params[P_TURB_SEED]), k, START_CHANNEL_OFFSET, state, draws)
+    _draws(np.int64(params[P_TURB_SEED]), 0, START_CHANNEL_OFFSET, state, draws)
     j0 = 0
     for chain in range(N_CHAINS):
         base = S_CHAIN0 + chain * CHAIN_STRIDE
@@ -471,109 +491,115 @@ def _stationary_start(params, state, k):
 
 @njit(cache=_CACHE, inline="always")
 def _draws(seed, k, channel0, state, out):
-    """All the step's standard normal draws, state by state across the chains, two per pair.
+    """All the step's standard normal draws, state by state across the chains.
 
-    Draw j (chains u, v, w, p in turn, each state in order) is
-    :func:`smigc.rng.normal_draw` at channel ``channel0 + j``. Returns how many were made.
+    Draw j (chains u, v, w, p in turn, each state in order) is draw j of the stream
+    :func:`smigc.rng.stream_normal` keyed by ``draw_key(seed, k, channel0)``. Returns how many
+    were made.
     """
     total = 0
     for chain in range(N_CHAINS):
         total += int(state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER])
+    key = draw_key(seed, k, channel0)
     for j in range(total):
-        out[j] = normal_draw(seed, k, channel0 + j)
+        out[j] = stream_normal(key, j)
     return total
 
 
-REFRESH_NONE, REFRESH_SPEED, REFRESH_FULL = 0, 1, 2
-
-
 @njit(cache=_CACHE, _nrt=False)
-def _refresh_needed(params, state, airspeed_fps, altitude_ft):
-    """Which refresh the coefficients need: REFRESH_FULL when σ or L moved by the tolerance,
-    REFRESH_SPEED when only the airspeed did, REFRESH_NONE otherwise.
+def _refresh_needed(params, state, altitude_ft):
+    """Whether σ or L moved by the tolerance since the coefficients were computed.
 
     σ and L are only recomputed (about 10 ns) once the altitude has moved by ``tol`` of itself
-    (floor 100 ft) since the last comparison, so steady flight costs a few comparisons a step.
+    (floor 100 ft) since the last comparison, so steady flight costs a few comparisons a call.
+    The airspeed never refreshes them: the filters are stepped in distance.
     """
     tol = params[P_REFRESH_TOL]
-    if params[P_TURB_INTENSITY] != 0.0:
-        h0 = state[S_ALT_FT]
-        if abs(altitude_ft - h0) >= tol * max(h0, ALT_REFRESH_FLOOR_FT):
-            state[S_ALT_FT] = altitude_ft
-            sl = state[S_SIGMA_LENGTH_NOW : S_SIGMA_LENGTH_NOW + 6]
-            sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
-            for i in range(6):
-                cached = state[S_SIGMA_LENGTH + i]
-                if abs(sl[i] - cached) >= tol * max(cached, 1e-3):
-                    return REFRESH_FULL
-    v0 = state[S_V_FPS]
-    if abs(airspeed_fps - v0) >= tol * v0:
-        return REFRESH_SPEED
-    return REFRESH_NONE
-
-
-@njit(cache=_CACHE, _nrt=False)
-def refresh_speed(params, state, airspeed_fps):
-    """The coefficients at a new airspeed (ft/s) from the stored ones, σ and L unchanged.
-
-    Every chain's A is V times a matrix of σ and L alone and its B is √V times one (the time
-    scales are L/V and b/V), so Φ and Q_d depend on V Δt only: the distance flown in an update.
-    From V0 to V1 that distance grows by δ = (V1 - V0) Δt, and with E = e^{A1 δ'} and
-    Q_inc = Q_d(δ') over δ' = Δt (1 - V0/V1) (the same distance at V1; negative when slowing),
-    exactly Φ1 = E Φ0 and Q1 = Q_inc + E Q0 Eᵀ (Q(s + δ) = Q(δ) + Φ(δ) Q(s) Φ(δ)ᵀ). ‖A1 δ'‖ is
-    the tolerance times ‖A1 Δt‖: a short series with no squarings, against a full refresh's.
-    """
-    mats = stack_array(_MATS_12).reshape((12, MAX_ORDER, MAX_ORDER))
-    vecs = stack_array(_VECS_4).reshape((4, MAX_ORDER))
-    a = stack_array(_SERIES).reshape((30, MAX_ORDER))
-    A, E, Qi, Q0, P0, W, Q1, G = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5], mats[6], mats[7]
-    B, c_lin, c_ang = vecs[0], vecs[1], vecs[2]
-    sl = state[S_SIGMA_LENGTH : S_SIGMA_LENGTH + 6]
-    v0 = state[S_V_FPS]
-    dt_inc = params[P_STEP_S] * (1.0 - v0 / airspeed_fps)
-    for chain in range(N_CHAINS):
-        base = S_CHAIN0 + chain * CHAIN_STRIDE
-        n = int(state[base + C_ORDER])
-        if n == 0:
-            continue
-        _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl)
-        for i in range(MAX_ORDER):
-            for j in range(MAX_ORDER):
-                E[i, j] = 0.0
-                Qi[i, j] = 0.0
-                G[i, j] = 0.0
-        _discretise(A, B, n, dt_inc, E, Qi, mats[8:12], a)
-        _load_chain(state, base, n, P0, Q0)
-        _congruence(E, Q0, n, W, Q1)
-        for i in range(n):
-            for j in range(n):
-                Q1[i, j] += Qi[i, j]
-        symmetrize(Q1, n)
-        _matmul(E, P0, n, W)
-        cholesky_psd(Q1, n, G)
-        for i in range(n):
-            for j in range(n):
-                state[base + C_PHI + i * MAX_ORDER + j] = W[i, j]
-                state[base + C_G + i * MAX_ORDER + j] = G[i, j]
-    state[S_V_FPS] = airspeed_fps
-    state[S_REFRESHES] += 1.0
+    if params[P_TURB_INTENSITY] == 0.0:
+        return False
+    h0 = state[S_ALT_FT]
+    if abs(altitude_ft - h0) < tol * max(h0, ALT_REFRESH_FLOOR_FT):
+        return False
+    state[S_ALT_FT] = altitude_ft
+    sl = state[S_SIGMA_LENGTH_NOW : S_SIGMA_LENGTH_NOW + 6]
+    sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
+    for i in range(6):
+        cached = state[S_SIGMA_LENGTH + i]
+        if abs(sl[i] - cached) >= tol * max(cached, 1e-3):
+            return True
+    return False
 
 
 @njit(cache=_CACHE, inline="always")
-def _turbulence(params, state, k, altitude_ft, airspeed_fps, out):
-    V = max(airspeed_fps, V_MIN_FPS)
+def _turbulence(params, state, altitude_ft, distance_ft, out):
+    """Advance the frozen field to the last sample at or behind ``distance_ft``, then write it."""
     if state[S_FRESH] != 0.0:
-        refresh(params, state, V, altitude_ft)
-        _stationary_start(params, state, k)
+        refresh(params, state, altitude_ft)
+        _stationary_start(params, state)
+        state[S_GRID0_FT] = distance_ft
+        state[S_GRID_J] = 0.0
+        state[S_NEXT_FT] = distance_ft + (1.0 - GRID_SLACK) * params[P_SPACING_FT]
         state[S_FRESH] = 0.0
-    else:
-        kind = _refresh_needed(params, state, V, altitude_ft)
-        if kind == REFRESH_FULL:
-            refresh(params, state, V, altitude_ft)
-        elif kind == REFRESH_SPEED:
-            refresh_speed(params, state, V)
+        _field(state)
+    elif params[P_REFRESH_TOL] == 0.0 or _refresh_needed(params, state, altitude_ft):
+        refresh(params, state, altitude_ft)
+        _field(state)
+    if distance_ft >= state[S_NEXT_FT]:
+        spacing = params[P_SPACING_FT]
+        reach = (distance_ft - state[S_GRID0_FT]) / spacing + GRID_SLACK
+        j = state[S_GRID_J]
+        seed = np.int64(params[P_TURB_SEED])
+        while j + 1.0 <= reach:
+            j += 1.0
+            _advance(seed, np.int64(j), state)
+        state[S_GRID_J] = j
+        state[S_NEXT_FT] = state[S_GRID0_FT] + (j + 1.0 - GRID_SLACK) * spacing
+    out[OUT_GUST_U_FPS] = state[S_FIELD]
+    out[OUT_GUST_V_FPS] = state[S_FIELD + 1]
+    out[OUT_GUST_W_FPS] = state[S_FIELD + 2]
+    out[OUT_GUST_P_RPS] = state[S_FIELD + 3]
+    out[OUT_GUST_Q_RPS] = state[S_FIELD + 4]
+    out[OUT_GUST_R_RPS] = state[S_FIELD + 5]
+
+
+@njit(cache=_CACHE, inline="always")
+def _field(state):
+    """The turbulence of the filter states into ``state[S_FIELD:S_FIELD + 6]``: each chain's
+    output rows (4-wide, zero-padded) times its state."""
+    for chain in range(N_CHAINS):
+        base = S_CHAIN0 + chain * CHAIN_STRIDE
+        if state[base + C_ORDER] == 0.0:
+            continue
+        lin = (
+            state[base + C_LIN] * state[base + C_X]
+            + state[base + C_LIN + 1] * state[base + C_X + 1]
+            + state[base + C_LIN + 2] * state[base + C_X + 2]
+            + state[base + C_LIN + 3] * state[base + C_X + 3]
+        )
+        ang = (
+            state[base + C_ANG] * state[base + C_X]
+            + state[base + C_ANG + 1] * state[base + C_X + 1]
+            + state[base + C_ANG + 2] * state[base + C_X + 2]
+            + state[base + C_ANG + 3] * state[base + C_X + 3]
+        )
+        if chain == CHAIN_U:
+            state[S_FIELD] = lin
+        elif chain == CHAIN_V:
+            state[S_FIELD + 1] = lin
+            state[S_FIELD + 5] = ang
+        elif chain == CHAIN_W:
+            state[S_FIELD + 2] = lin
+            state[S_FIELD + 4] = ang
+        else:
+            state[S_FIELD + 3] = lin
+
+
+@njit(cache=_CACHE, inline="always")
+def _advance(seed, j, state):
+    """Every chain's filter state from field sample j - 1 to sample j: x ← Φ x + G e_j, the
+    draws e_j those of sample j (:func:`_draws_into_state`)."""
     e = S_SCRATCH
-    _draws_into_state(np.int64(params[P_TURB_SEED]), k, state)
+    _draws_into_state(seed, j, state)
     j0 = 0
     xn = S_SCRATCH + DRAWS_MAX
     for chain in range(N_CHAINS):
@@ -586,28 +612,6 @@ def _turbulence(params, state, k, altitude_ft, airspeed_fps, out):
         x1 = state[base + C_X + 1]
         x2 = state[base + C_X + 2]
         x3 = state[base + C_X + 3]
-        lin = (
-            state[base + C_LIN] * x0
-            + state[base + C_LIN + 1] * x1
-            + state[base + C_LIN + 2] * x2
-            + state[base + C_LIN + 3] * x3
-        )
-        ang = (
-            state[base + C_ANG] * x0
-            + state[base + C_ANG + 1] * x1
-            + state[base + C_ANG + 2] * x2
-            + state[base + C_ANG + 3] * x3
-        )
-        if chain == CHAIN_U:
-            out[OUT_GUST_U_FPS] = lin
-        elif chain == CHAIN_V:
-            out[OUT_GUST_V_FPS] = lin
-            out[OUT_GUST_R_RPS] = ang
-        elif chain == CHAIN_W:
-            out[OUT_GUST_W_FPS] = lin
-            out[OUT_GUST_Q_RPS] = ang
-        else:
-            out[OUT_GUST_P_RPS] = lin
         e0 = state[e + j0]
         e1 = state[e + j0 + 1]
         e2 = state[e + j0 + 2]
@@ -627,21 +631,24 @@ def _turbulence(params, state, k, altitude_ft, airspeed_fps, out):
         for i in range(n):
             state[base + C_X + i] = state[xn + i]
         j0 += n
+    _field(state)
 
 
 @njit(cache=_CACHE, inline="always")
-def _draws_into_state(seed, k, state):
-    """:func:`_draws` at channel 0 into the state's scratch (the step's draws, no allocation)."""
+def _draws_into_state(seed, j, state):
+    """:func:`_draws` of field sample ``j`` at channel 0 into the state's scratch (no allocation)."""
     total = 0
     for chain in range(N_CHAINS):
         total += int(state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER])
-    for j in range(total):
-        state[S_SCRATCH + j] = normal_draw(seed, k, j)
+    key = draw_key(seed, j, 0)
+    for i in range(total):
+        state[S_SCRATCH + i] = stream_normal(key, i)
 
 
 @njit(cache=_CACHE, _nrt=False)
 def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_ft, out):
-    """Disturbance at the start of step ``k`` into ``out[0:9]``, then advance the filters one step.
+    """Disturbance at the start of update ``k`` into ``out[0:9]`` (the turbulence advanced first
+    to the last field sample at or behind ``distance_ft``).
 
     Parameters
     ----------
@@ -650,15 +657,15 @@ def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_
     air_state : ndarray of float64, (S_SIZE,)
         From :func:`smigc.air.initial_state`; updated in place.
     k : int
-        Step index (keys the turbulence noise).
+        Update index (the turbulence does not use it: its draws are keyed by field sample).
     t_s : float
         Time at the step's start, s.
     altitude_ft : float
         Altitude above the ground, ft.
     airspeed_fps : float
-        True airspeed relative to the steady wind, ft/s.
+        True airspeed relative to the steady wind, ft/s (not used by the blocks of this module).
     distance_ft : float
-        Distance flown through the air since the start, ft.
+        Distance flown through the air since the start, ft (non-decreasing from call to call).
     out : ndarray of float64, (>= AIR_OUT_SIZE,)
         Written: wind N/E/D ft/s (NED), gust u/v/w ft/s (body), gust p/q/r rad/s (body).
     """
@@ -671,7 +678,7 @@ def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_
     if air_params[P_WIND_ON] != 0.0:
         wind_ned_fps(air_params, altitude_ft, out)
     if air_params[P_TURB_MODEL] != 0.0:
-        _turbulence(air_params, air_state, k, altitude_ft, airspeed_fps, out)
+        _turbulence(air_params, air_state, altitude_ft, distance_ft, out)
     if air_params[P_GUST_ON] != 0.0:
         _gust(air_params, air_state, t_s, distance_ft, out)
 
