@@ -491,7 +491,7 @@ def _stationary_start(params, state):
 
 @njit(cache=_CACHE, inline="always")
 def _draws(seed, k, channel0, state, out):
-    """All the step's standard normal draws, state by state across the chains.
+    """All of field sample ``k``'s standard normal draws, state by state across the chains.
 
     Draw j (chains u, v, w, p in turn, each state in order) is draw j of the stream
     :func:`smigc.rng.stream_normal` keyed by ``draw_key(seed, k, channel0)``. Returns how many
@@ -512,9 +512,12 @@ def _refresh_needed(params, state, altitude_ft):
 
     σ and L are only recomputed (about 10 ns) once the altitude has moved by ``tol`` of itself
     (floor 100 ft) since the last comparison, so steady flight costs a few comparisons a call.
-    The airspeed never refreshes them: the filters are stepped in distance.
+    The airspeed never refreshes them: the filters are stepped in distance. A tolerance of 0
+    refreshes at every call.
     """
     tol = params[P_REFRESH_TOL]
+    if tol == 0.0:
+        return True
     if params[P_TURB_INTENSITY] == 0.0:
         return False
     h0 = state[S_ALT_FT]
@@ -541,19 +544,21 @@ def _turbulence(params, state, altitude_ft, distance_ft, out):
         state[S_NEXT_FT] = distance_ft + (1.0 - GRID_SLACK) * params[P_SPACING_FT]
         state[S_FRESH] = 0.0
         _field(state)
-    elif params[P_REFRESH_TOL] == 0.0 or _refresh_needed(params, state, altitude_ft):
+    elif _refresh_needed(params, state, altitude_ft):
         refresh(params, state, altitude_ft)
         _field(state)
-    if distance_ft >= state[S_NEXT_FT]:
-        spacing = params[P_SPACING_FT]
-        reach = (distance_ft - state[S_GRID0_FT]) / spacing + GRID_SLACK
+    following = state[S_NEXT_FT]
+    if distance_ft >= following:
+        spacing, grid0 = params[P_SPACING_FT], state[S_GRID0_FT]
         j = state[S_GRID_J]
         seed = np.int64(params[P_TURB_SEED])
-        while j + 1.0 <= reach:
+        while distance_ft >= following:
             j += 1.0
             _advance(seed, np.int64(j), state)
+            following = grid0 + (j + 1.0 - GRID_SLACK) * spacing
         state[S_GRID_J] = j
-        state[S_NEXT_FT] = state[S_GRID0_FT] + (j + 1.0 - GRID_SLACK) * spacing
+        state[S_NEXT_FT] = following
+        _field(state)
     out[OUT_GUST_U_FPS] = state[S_FIELD]
     out[OUT_GUST_V_FPS] = state[S_FIELD + 1]
     out[OUT_GUST_W_FPS] = state[S_FIELD + 2]
@@ -597,9 +602,9 @@ def _field(state):
 @njit(cache=_CACHE, inline="always")
 def _advance(seed, j, state):
     """Every chain's filter state from field sample j - 1 to sample j: x ← Φ x + G e_j, the
-    draws e_j those of sample j (:func:`_draws_into_state`)."""
+    draws e_j those of sample j (:func:`_draws` at channel 0, into the state's scratch)."""
     e = S_SCRATCH
-    _draws_into_state(seed, j, state)
+    _draws(seed, j, 0, state, state[S_SCRATCH : S_SCRATCH + DRAWS_MAX])
     j0 = 0
     xn = S_SCRATCH + DRAWS_MAX
     for chain in range(N_CHAINS):
@@ -631,18 +636,6 @@ def _advance(seed, j, state):
         for i in range(n):
             state[base + C_X + i] = state[xn + i]
         j0 += n
-    _field(state)
-
-
-@njit(cache=_CACHE, inline="always")
-def _draws_into_state(seed, j, state):
-    """:func:`_draws` of field sample ``j`` at channel 0 into the state's scratch (no allocation)."""
-    total = 0
-    for chain in range(N_CHAINS):
-        total += int(state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER])
-    key = draw_key(seed, j, 0)
-    for i in range(total):
-        state[S_SCRATCH + i] = stream_normal(key, i)
 
 
 @njit(cache=_CACHE, _nrt=False)
