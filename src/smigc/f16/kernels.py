@@ -69,9 +69,14 @@ N_STATES = 13
 N_CONTROLS = 4
 
 _CACHE = True
-# No "reassoc"/"contract": results must not depend on how a kernel was inlined, so that
-# a batch member reproduces the same engagement flown alone bit for bit.
-_FASTMATH = {"nsz", "arcp", "afn"}
+# Only "nsz": results must not depend on how a kernel was inlined or whether its callees came
+# from numba's cache, so that a batch member reproduces the same engagement flown alone and a
+# seed the same flight on every machine, bit for bit. "reassoc"/"contract" reorder or fuse
+# arithmetic; "arcp" turned divisions into reciprocal products only where inlining exposed
+# them (a run that compiled the kernels differed from later runs loading them, at 1e-16
+# growing to 1e-10 over 130 s); "afn" bought nothing. Divisions by constants are written as
+# products by the constant's reciprocal instead.
+_FASTMATH = {"nsz"}
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -360,6 +365,10 @@ def state_trig(x):
 
 SMALL_ANGLE_RAD = 0.125
 """Largest increment :func:`shifted_trig` takes by its series (beyond it, libm at the angle)."""
+_INV_FACT11 = 1.0 / 39916800.0
+_INV_FACT12 = 1.0 / 479001600.0
+"""1/11! and 1/12!: the series' last terms as products (a division by a constant stays a
+division without "arcp", see ``_FASTMATH``)."""
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -368,11 +377,11 @@ def _small_sincos(d):
     term left out is below 1e-21, far under round-off."""
     d2 = d * d
     sd = d * (
-        1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0 - d2 / 39916800.0))))
+        1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0 - d2 * _INV_FACT11))))
     )
     cd = 1.0 + d2 * (
         -0.5
-        + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0 + d2 * (-1.0 / 3628800.0 + d2 / 479001600.0))))
+        + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0 + d2 * (-1.0 / 3628800.0 + d2 * _INV_FACT12))))
     )
     return sd, cd
 
