@@ -506,14 +506,14 @@ def _draws(seed, k, channel0, state, out):
     return total
 
 
-@njit(cache=_CACHE, _nrt=False)
+@njit(cache=_CACHE, inline="always")
 def _refresh_needed(params, state, altitude_ft):
     """Whether σ or L moved by the tolerance since the coefficients were computed.
 
-    σ and L are only recomputed (about 10 ns) once the altitude has moved by ``tol`` of itself
-    (floor 100 ft) since the last comparison, so steady flight costs a few comparisons a call.
-    The airspeed never refreshes them: the filters are stepped in distance. A tolerance of 0
-    refreshes at every call.
+    σ and L are only recomputed (about 10 ns, :func:`_sigma_length_moved`) once the altitude
+    has moved by ``tol`` of itself (floor 100 ft) since the last comparison, so steady flight
+    costs a few comparisons a call, inlined into the block. The airspeed never refreshes
+    them: the filters are stepped in distance. A tolerance of 0 refreshes at every call.
     """
     tol = params[P_REFRESH_TOL]
     if tol == 0.0:
@@ -523,6 +523,14 @@ def _refresh_needed(params, state, altitude_ft):
     h0 = state[S_ALT_FT]
     if abs(altitude_ft - h0) < tol * max(h0, ALT_REFRESH_FLOOR_FT):
         return False
+    return _sigma_length_moved(params, state, altitude_ft)
+
+
+@njit(cache=_CACHE, _nrt=False)
+def _sigma_length_moved(params, state, altitude_ft):
+    """σ and L at ``altitude_ft`` (recorded as the altitude last compared): whether any moved
+    by the refresh tolerance from those of the coefficients."""
+    tol = params[P_REFRESH_TOL]
     state[S_ALT_FT] = altitude_ft
     sl = state[S_SIGMA_LENGTH_NOW : S_SIGMA_LENGTH_NOW + 6]
     sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
@@ -610,9 +618,8 @@ def _advance(seed, j, state):
     for chain in range(N_CHAINS):
         base = S_CHAIN0 + chain * CHAIN_STRIDE
         n = int(state[base + C_ORDER])
-        if n == 0:
-            continue
-        # 4-wide inner products (zero padding beyond the order n): unrolled, one trip per row.
+        # 4-wide inner products over all 4 rows: the zero padding of Φ and G beyond the order n
+        # keeps the padded states at zero, and the loops have constant bounds (no branches).
         x0 = state[base + C_X]
         x1 = state[base + C_X + 1]
         x2 = state[base + C_X + 2]
@@ -621,7 +628,7 @@ def _advance(seed, j, state):
         e1 = state[e + j0 + 1]
         e2 = state[e + j0 + 2]
         e3 = state[e + j0 + 3]
-        for i in range(n):
+        for i in range(MAX_ORDER):
             row = base + i * MAX_ORDER
             state[xn + i] = (
                 state[row + C_PHI] * x0
@@ -633,7 +640,7 @@ def _advance(seed, j, state):
                 + state[row + C_G + 2] * e2
                 + state[row + C_G + 3] * e3
             )
-        for i in range(n):
+        for i in range(MAX_ORDER):
             state[base + C_X + i] = state[xn + i]
         j0 += n
 
@@ -662,12 +669,17 @@ def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_
     out : ndarray of float64, (>= AIR_OUT_SIZE,)
         Written: wind N/E/D ft/s (NED), gust u/v/w ft/s (body), gust p/q/r rad/s (body).
     """
-    if air_params[P_ON] == 0.0:
-        for i in range(AIR_OUT_SIZE):
-            out[i] = 0.0
-        return
+    _air_step(air_params, air_state, t_s, altitude_ft, distance_ft, out)
+
+
+@njit(cache=_CACHE, inline="always")
+def _air_step(air_params, air_state, t_s, altitude_ft, distance_ft, out):
+    """:func:`air_step`'s body, inlined into it and into :func:`air_block` (the engine's block
+    is then one call, not a call of a call: ~7 ns a block call)."""
     for i in range(AIR_OUT_SIZE):
         out[i] = 0.0
+    if air_params[P_ON] == 0.0:
+        return
     if air_params[P_WIND_ON] != 0.0:
         wind_ned_fps(air_params, altitude_ft, out)
     if air_params[P_TURB_MODEL] != 0.0:
@@ -680,7 +692,7 @@ def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_
 def air_block(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_ft, out):
     """:func:`air_step` with the engine's block signature (:data:`smigc.engine.AIR_SIGNATURE`);
     returns 0. The engine receives it as a function pointer, so still-air runs never compile it."""
-    air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_ft, out)
+    _air_step(air_params, air_state, t_s, altitude_ft, distance_ft, out)
     return 0
 
 
