@@ -1,14 +1,16 @@
 """Where turbulence's cost in a whole engine step goes: the paper run taken apart.
 
 ``python benchmarks/air_breakdown.py [--rounds N]`` flies the paper scenario (SMIGC, 130 s,
-history off) through the engine's compiled loop in these variants, interleaved, best of N
-rounds in thread CPU time, and prints each against still air:
+history off) through the engine's compiled loop in these variants, interleaved over N rounds in
+thread CPU time, and prints each against still air as the median of the per-round ratios
+(``bench_air.paired_ratio``: robust to this host's cores changing speed between rounds):
 
 * still air;
 * moderate Dryden and von Kármán turbulence as shipped (the block every 2 steps);
 * the same without coefficient refreshes (refresh tolerance set huge): the refreshes' share;
 * the same flight with the block replaced by a replay of the outputs it recorded (a copy of 9
   numbers per update): what follows the flight itself and the gust angles, not the block;
+* that replay scaled by 1e-9: the loop's code paths in real air, on a still-air trajectory;
 * the same with the block called but still air (the call and the loop's air branch).
 
 Nothing here is a goal check (``real_air_cost`` in ``run.py`` is); it is the breakdown that
@@ -18,15 +20,14 @@ Nothing here is a goal check (``real_air_cost`` in ``run.py`` is); it is the bre
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 from numba import njit
 
+from bench_air import fly_loop, paired_ratio
 from smigc import engine as E
 from smigc import sim
 from smigc.air import kernels as ak
-from smigc.f16.tables import packed_tables
 from smigc.scenario import load_scenario, scenario_from_dict
 
 
@@ -50,22 +51,7 @@ def _record(AP, AS, k, t, alt, v, d, out):
 
 def _fly(scenario, air_fn, air_state, tol=None):
     """Thread CPU seconds of one flight (pack and trim outside the timing), and the final air state."""
-    packed = sim.pack(scenario)
-    law = packed.controller
-    sim.ensure_compiled(law)
-    AP = packed.air_params.copy()
-    if tol is not None:
-        AP[ak.P_REFRESH_TOL] = tol
-    S, C, LS = packed.state.copy(), packed.controller_state.copy(), packed.law_state.copy()
-    AS = air_state.copy()
-    M = np.zeros(E.M_SIZE)
-    E.init_metrics(M)
-    n = scenario.simulation.n_steps
-    T = packed_tables(scenario.simulation.tables)
-    run, step = E.kernel(), type(law).compiled_step()
-    t0 = time.thread_time()
-    run(step, air_fn, S, C, packed.params, T, packed.law_params, LS, AP, AS, M, 0, n + 1, np.zeros((0, E.H_SIZE)))
-    return time.thread_time() - t0, AS
+    return fly_loop(scenario, air_fn, air_state, tol)
 
 
 def main() -> None:
@@ -83,20 +69,21 @@ def main() -> None:
         cases[f"{label}, as shipped"] = (sc, block_fn, AS0, None)
         cases[f"{label}, no refreshes"] = (sc, block_fn, AS0, 1e9)
         cases[f"{label}, block replayed"] = (sc, _replay, recorded[ak.S_SIZE :].copy(), None)
+        cases[f"{label}, replay x 1e-9"] = (sc, _replay, recorded[ak.S_SIZE :] * 1e-9, None)
         cases[f"{label}, block call, still air"] = (sc, still_fn, AS0, None)
     for case in cases.values():
         _fly(*case)
-    best = dict.fromkeys(cases, float("inf"))
+    samples = {name: [] for name in cases}
     for _ in range(rounds):
         for name, case in cases.items():
-            best[name] = min(best[name], _fly(*case)[0])
-    still = best["still air"]
+            samples[name].append(_fly(*case)[0])
+    still = samples["still air"]
     steps = paper.simulation.n_steps
-    print(
-        f"{'paper run, SMIGC, thread CPU (best of ' + str(rounds) + ')':44s} {'ms':>7s} {'/ still':>8s} {'ns/step':>8s}"
-    )
-    for name, t in best.items():
-        print(f"{name:44s} {t * 1e3:7.2f} {t / still:8.3f} {(t - still) / steps * 1e9:+8.0f}")
+    title = f"paper run, SMIGC, thread CPU ({rounds} rounds)"
+    print(f"{title:44s} {'best ms':>8s} {'/ still':>8s} {'ns/step':>8s}")
+    for name, ts in samples.items():
+        ratio = paired_ratio(ts, still)[0]
+        print(f"{name:44s} {min(ts) * 1e3:8.2f} {ratio:8.3f} {(ratio - 1.0) * min(still) / steps * 1e9:+8.0f}")
 
 
 if __name__ == "__main__":

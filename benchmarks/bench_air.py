@@ -110,11 +110,11 @@ def _cases() -> dict[str, tuple[np.ndarray, float]]:
     }
 
 
-def _best_cpu_interleaved(fns, repeats: int) -> dict[str, Timing]:
-    """Like ``harness.best_of_interleaved`` (one warm-up, round-robin repeats) on the thread's CPU time.
+def _cpu_samples_interleaved(fns, repeats: int) -> dict[str, list[float]]:
+    """Thread CPU seconds of each ``fn()``: one warm-up each, then ``repeats`` round-robin rounds.
 
     The machine is shared: wall-clock repeats include the time the thread waits for a core,
-    CPU time does not, so the best and the ratios move far less with the others' load.
+    CPU time does not. Round r of every case runs back to back, within ~0.1 s.
     """
     for fn in fns.values():
         fn()
@@ -130,7 +130,26 @@ def _best_cpu_interleaved(fns, repeats: int) -> dict[str, Timing]:
     finally:
         if was_enabled:
             gc.enable()
-    return {k: Timing(min(v), statistics.median(v), repeats, 1) for k, v in samples.items()}
+    return samples
+
+
+def _best_cpu_interleaved(fns, repeats: int) -> dict[str, Timing]:
+    """Like ``harness.best_of_interleaved`` (one warm-up, round-robin repeats) on the thread's CPU time."""
+    return {
+        k: Timing(min(v), statistics.median(v), repeats, 1) for k, v in _cpu_samples_interleaved(fns, repeats).items()
+    }
+
+
+def paired_ratio(samples: list[float], reference: list[float]) -> tuple[float, float, float]:
+    """Median and quartiles of the per-round ratios ``samples[r] / reference[r]``.
+
+    This host's cores change speed by up to 1.6x for seconds to minutes at a time, so the
+    best of each case may come from different phases. Two cases timed in the same round run
+    in the same phase, and the median of their ratios over the rounds does not depend on
+    which phases the rounds met.
+    """
+    q = statistics.quantiles([a / b for a, b in zip(samples, reference, strict=True)], n=4)
+    return q[1], q[0], q[2]
 
 
 def measure(quick: bool = False) -> list[tuple[str, Timing, float]]:
@@ -204,20 +223,49 @@ def _paper_scenarios() -> dict:
     }
 
 
-def real_air_cost(ctx: Context) -> list[Row]:
-    """The paper run (130 s, SMIGC, history off) per case, thread CPU time, interleaved rounds:
-    what turbulence costs a whole engine step (issue goal: <= 1.15 x still air)."""
-    from smigc.sim import simulate
+def fly_loop(scenario, air_fn=None, air_state=None, refresh_tolerance=None):
+    """Thread CPU seconds of one flight of ``scenario`` through the engine's compiled loop
+    (packing and trimming outside the timing, history off), and the air state after it.
 
+    ``air_fn`` defaults to the block the scenario needs, ``air_state`` to its initial state;
+    ``refresh_tolerance`` overrides the turbulence's.
+    """
+    from smigc import engine as E
+    from smigc import sim
+
+    packed = sim.pack(scenario)
+    law = packed.controller
+    sim.ensure_compiled(law)
+    AP = packed.air_params.copy()
+    if refresh_tolerance is not None:
+        AP[ak.P_REFRESH_TOL] = refresh_tolerance
+    if air_fn is None:
+        air_fn = E.air_kernel(AP.size > 1)
+    AS = (packed.air_state if air_state is None else air_state).copy()
+    S, C, LS = packed.state.copy(), packed.controller_state.copy(), packed.law_state.copy()
+    M = np.zeros(E.M_SIZE)
+    E.init_metrics(M)
+    n = scenario.simulation.n_steps
+    T = packed_tables(scenario.simulation.tables)
+    run, step = E.kernel(), type(law).compiled_step()
+    t0 = time.thread_time()
+    run(step, air_fn, S, C, packed.params, T, packed.law_params, LS, AP, AS, M, 0, n + 1, np.zeros((0, E.H_SIZE)))
+    return time.thread_time() - t0, AS
+
+
+def real_air_cost(ctx: Context) -> list[Row]:
+    """The paper run (130 s, SMIGC, history off) per case through the engine's compiled loop,
+    thread CPU time, interleaved rounds: what turbulence costs a step (issue goal: <= 1.15 x
+    still air). The goal's figure is the median of the per-round ratios (:func:`paired_ratio`)."""
     cases = _paper_scenarios()
-    for sc in cases.values():
-        simulate(sc, record_history=False)  # compile / load each block once
-    fns = {name: (lambda sc=sc: simulate(sc, record_history=False)) for name, sc in cases.items()}
-    t = _best_cpu_interleaved(fns, ctx.pick(15, 5))
-    still = t["still air"].best
-    steps = cases["still air"].simulation.duration_s / cases["still air"].simulation.step_s
+    fns = {name: (lambda sc=sc: fly_loop(sc)) for name, sc in cases.items()}
+    samples = _cpu_samples_interleaved(fns, ctx.pick(40, 8))
+    still = samples["still air"]
+    steps = cases["still air"].simulation.n_steps
     rows = []
-    for name, timing in t.items():
+    for name, ts in samples.items():
+        timing = Timing(min(ts), statistics.median(ts), len(ts), 1)
+        ratio, lo, hi = paired_ratio(ts, still)
         rows.append(
             timing_row(
                 "real_air_cost",
@@ -225,9 +273,9 @@ def real_air_cost(ctx: Context) -> list[Row]:
                 timing,
                 1e3,
                 "ms/run",
-                ratio=timing.best / still,
-                ratio_desc="/ still air",
-                note=f"{(timing.best - still) / steps * 1e9:+.0f} ns per step against still air",
+                ratio=ratio,
+                ratio_desc="/ still air, median of rounds",
+                note=f"{(ratio - 1.0) * min(still) / steps * 1e9:+.0f} ns per step against still air",
             )
         )
         if name.startswith(("Dryden", "von")):
@@ -235,11 +283,14 @@ def real_air_cost(ctx: Context) -> list[Row]:
                 Row(
                     "real_air_cost",
                     f"  {name} / still air (the goal)",
-                    timing.best / still,
+                    ratio,
                     "x",
-                    median=timing.median / t["still air"].median,
-                    repeats=timing.repeats,
+                    repeats=len(ts),
                     target=1.15,
+                    note=(
+                        f"median of {len(ts)} per-round ratios (quartiles {lo:.3f}-{hi:.3f}); "
+                        f"best / best {min(ts) / min(still):.3f}"
+                    ),
                 )
             )
     return rows
