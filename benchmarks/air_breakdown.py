@@ -49,11 +49,6 @@ def _record(AP, AS, k, t, alt, v, d, out):
     return 0
 
 
-def _fly(scenario, air_fn, air_state, tol=None):
-    """Thread CPU seconds of one flight (pack and trim outside the timing), and the final air state."""
-    return fly_loop(scenario, air_fn, air_state, tol)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=10)
@@ -65,18 +60,18 @@ def main() -> None:
     for label, model in (("Dryden", "dryden"), ("von Karman", "von-karman")):
         sc = scenario_from_dict({**data, "turbulence": {"model": model, "intensity": "moderate", "seed": 1}})
         AS0 = sim.pack(sc).air_state
-        _, recorded = _fly(sc, _record, np.concatenate([AS0, np.zeros(8000 * ak.AIR_OUT_SIZE)]))
+        _, recorded = fly_loop(sc, _record, np.concatenate([AS0, np.zeros(8000 * ak.AIR_OUT_SIZE)]))
         cases[f"{label}, as shipped"] = (sc, block_fn, AS0, None)
         cases[f"{label}, no refreshes"] = (sc, block_fn, AS0, 1e9)
         cases[f"{label}, block replayed"] = (sc, _replay, recorded[ak.S_SIZE :].copy(), None)
         cases[f"{label}, replay x 1e-9"] = (sc, _replay, recorded[ak.S_SIZE :] * 1e-9, None)
         cases[f"{label}, block call, still air"] = (sc, still_fn, AS0, None)
     for case in cases.values():
-        _fly(*case)
+        fly_loop(*case)
     samples = {name: [] for name in cases}
     for _ in range(rounds):
         for name, case in cases.items():
-            samples[name].append(_fly(*case)[0])
+            samples[name].append(fly_loop(*case)[0])
     still = samples["still air"]
     steps = paper.simulation.n_steps
     title = f"paper run, SMIGC, thread CPU ({rounds} rounds)"

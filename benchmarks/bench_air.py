@@ -133,11 +133,14 @@ def _cpu_samples_interleaved(fns, repeats: int) -> dict[str, list[float]]:
     return samples
 
 
+def _timing(samples: list[float]) -> Timing:
+    """Best and median of one case's samples (seconds per call)."""
+    return Timing(min(samples), statistics.median(samples), len(samples), 1)
+
+
 def _best_cpu_interleaved(fns, repeats: int) -> dict[str, Timing]:
     """Like ``harness.best_of_interleaved`` (one warm-up, round-robin repeats) on the thread's CPU time."""
-    return {
-        k: Timing(min(v), statistics.median(v), repeats, 1) for k, v in _cpu_samples_interleaved(fns, repeats).items()
-    }
+    return {k: _timing(v) for k, v in _cpu_samples_interleaved(fns, repeats).items()}
 
 
 def paired_ratio(samples: list[float], reference: list[float]) -> tuple[float, float, float]:
@@ -264,7 +267,7 @@ def real_air_cost(ctx: Context) -> list[Row]:
     steps = cases["still air"].simulation.n_steps
     rows = []
     for name, ts in samples.items():
-        timing = Timing(min(ts), statistics.median(ts), len(ts), 1)
+        timing = _timing(ts)
         ratio, lo, hi = paired_ratio(ts, still)
         rows.append(
             timing_row(

@@ -543,7 +543,11 @@ def _sigma_length_moved(params, state, altitude_ft):
 
 @njit(cache=_CACHE, inline="always")
 def _turbulence(params, state, altitude_ft, distance_ft, out):
-    """Advance the frozen field to the last sample at or behind ``distance_ft``, then write it."""
+    """Advance the frozen field to the last sample at or behind ``distance_ft``, then write it.
+
+    The field's outputs are recomputed once, after whatever changed the states (the stationary
+    start, the advances) or the output rows (a refresh of σ and L)."""
+    changed = False
     if state[S_FRESH] != 0.0:
         refresh(params, state, altitude_ft)
         _stationary_start(params, state)
@@ -551,10 +555,10 @@ def _turbulence(params, state, altitude_ft, distance_ft, out):
         state[S_GRID_J] = 0.0
         state[S_NEXT_FT] = distance_ft + (1.0 - GRID_SLACK) * params[P_SPACING_FT]
         state[S_FRESH] = 0.0
-        _field(state)
+        changed = True
     elif _refresh_needed(params, state, altitude_ft):
         refresh(params, state, altitude_ft)
-        _field(state)
+        changed = True
     following = state[S_NEXT_FT]
     if distance_ft >= following:
         spacing, grid0 = params[P_SPACING_FT], state[S_GRID0_FT]
@@ -566,6 +570,8 @@ def _turbulence(params, state, altitude_ft, distance_ft, out):
             following = grid0 + (j + 1.0 - GRID_SLACK) * spacing
         state[S_GRID_J] = j
         state[S_NEXT_FT] = following
+        changed = True
+    if changed:
         _field(state)
     out[OUT_GUST_U_FPS] = state[S_FIELD]
     out[OUT_GUST_V_FPS] = state[S_FIELD + 1]
