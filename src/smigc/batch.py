@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from smigc import block
 from smigc import engine as E
 from smigc.f16.tables import packed_tables
 from smigc.metrics import METRIC_NAMES, metrics_from_accumulators
@@ -194,31 +195,37 @@ def threads() -> int:
 
 
 def fly_arrays(step_fn, S, C, P, T, LP, LS, AP, AS, M, rows: int, hist) -> None:
-    """Fly every row of the stacked arrays through :func:`smigc.engine.run_steps`, in parallel threads.
+    """Fly every row of the stacked arrays through the lane-block engine (:func:`smigc.block.run_lanes`),
+    in parallel threads.
 
-    All rows fly in real air or all in still air (``AP`` one float wide): the batch groups them.
+    The rows are split into contiguous queues, a few per thread, so that a thread that draws
+    short engagements takes another queue; each queue keeps its :data:`smigc.block.LANES`
+    lanes busy until it runs dry. All rows fly in real air or all in still air (``AP`` one
+    float wide): the batch groups them.
     """
-    run = E.kernel()
+    run = block.kernel()
     air_fn = E.air_kernel(AP.shape[1] > 1)
     m = S.shape[0]
+    n_threads = min(threads(), max(1, m // block.LANES))
+    size = max(block.LANES, -(-m // (2 * n_threads)))
+    queues = [np.arange(i, min(i + size, m), dtype=np.int64) for i in range(0, m, size)]
 
-    def one(j: int) -> None:
-        run(step_fn, air_fn, S[j], C[j], P[j], T, LP[j], LS[j], AP[j], AS[j], M[j], 0, rows, hist[j])
+    def one(queue: np.ndarray) -> None:
+        run(step_fn, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, rows, hist)
 
-    n_threads = min(threads(), m)
     if n_threads <= 1:
-        for j in range(m):
-            one(j)
+        for q in queues:
+            one(q)
         return
     with ThreadPoolExecutor(max_workers=n_threads) as pool:
-        for _ in pool.map(one, range(m)):  # one engagement per task: no thread idles at the end
+        for _ in pool.map(one, queues):
             pass
 
 
 def _fly(members, packed, scenarios, T, histories, status, messages, controllers, tuning, metrics, hist_out):
     m = len(members)
     law0 = packed[members[0]].controller
-    ensure_compiled(law0)
+    ensure_compiled(law0, lanes=True)
     S = np.stack([packed[i].state for i in members])
     C = np.stack([packed[i].controller_state for i in members])
     P = np.stack([packed[i].params for i in members])

@@ -301,7 +301,8 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     of a steady turn) reuses its cosine and sine.
     """
     vh, vv = _target_speeds(P)
-    _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, kernels.state_trig(S))
+    memo = np.full(3, np.nan)
+    _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, kernels.state_trig(S), memo)
 
 
 @njit(cache=_CACHE, inline="always")
@@ -311,41 +312,76 @@ def _target_speeds(P):
 
 
 @njit(cache=_CACHE, inline="always")
-def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0):
-    """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s)
-    and the sines and cosines of the state's angles ``trig0`` (``kernels.state_trig(S)``): the
-    stages take theirs by angle addition from them (``kernels.stage_trig``)."""
-    tmp = work[4]
-    n = S.shape[0]
-    active = t + 0.5 * dt >= P[P_TGT_START]
+def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0, memo):
+    """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s),
+    the sines and cosines of the state's angles ``trig0`` (``kernels.state_trig(S)``; the
+    stages take theirs by angle addition from them, ``kernels.stage_trig``) and the target
+    heading's last cosine and sine ``memo`` (:func:`rk4_target_stages`)."""
     actuators = P[P_ACTUATORS] > 0.5
+    rk4_first_stage(S, cmd_surf, throttle, P, T, work, xd0, air, trig0)
+    for stage in range(1, 4):
+        h = dt if stage == 3 else 0.5 * dt
+        rk4_chaser_stage(S, cmd_surf, throttle, P, T, h, work[stage - 1], work[stage], work[4], air, trig0, actuators)
+    rk4_target_stages(S, P, t, dt, work, vh, vv, memo)
+    rk4_finish(S, dt, work, actuators)
+
+
+@njit(cache=_CACHE, inline="always")
+def rk4_first_stage(S, cmd_surf, throttle, P, T, work, xd0, air, trig0):
+    """RK4's first stage of the chaser (model states and surfaces) into ``work[0]``: from the
+    derivative ``xd0`` when it holds one (13; only the power lag is evaluated again), else a
+    plant evaluation at ``S``."""
+    k = work[0]
+    if xd0.shape[0] == 13:
+        for i in range(12):
+            k[i] = xd0[i]
+        k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
+        _add_wind(k, air)
+    else:
+        _plant_xdot(S, throttle, P, T, k[:13], air, trig0)
+    _surface_rates(S, cmd_surf, P[P_ACTUATORS] > 0.5, k)
+
+
+@njit(cache=_CACHE, inline="always")
+def rk4_chaser_stage(S, cmd_surf, throttle, P, T, h, prev, k, tmp, air, trig0, actuators):
+    """One later RK4 stage of the chaser: ``k`` (its first S_TGT elements) at
+    ``S + h prev``, using ``tmp`` as the stage state."""
+    for i in range(S_TGT):
+        tmp[i] = S[i] + h * prev[i]
+    trig = kernels.stage_trig(S, trig0, tmp)
+    _plant_xdot(tmp, throttle, P, T, k[:13], air, trig)
+    _surface_rates(tmp, cmd_surf, actuators, k)
+
+
+@njit(cache=_CACHE, inline="always")
+def rk4_target_stages(S, P, t, dt, work, vh, vv, memo):
+    """The target's four RK4 stages (elements S_TGT.. of ``work[0..3]``). They depend on
+    nothing of the chaser's; a stage whose target heading equals the last one's, kept with
+    its cosine and sine in ``memo`` (heading, cos, sin: every stage of a straight flight, the
+    two midpoint stages of a steady turn), reuses them."""
+    active = t + 0.5 * dt >= P[P_TGT_START]
     kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
-    heading, c_head, s_head = math.nan, 0.0, 0.0
+    heading, c_head, s_head = memo[0], memo[1], memo[2]
     for stage in range(4):
-        k = work[stage]
         h = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
+        k = work[stage]
         if stage == 0:
-            for i in range(n):
-                tmp[i] = S[i]
+            now = S[S_TGT + 3]
         else:
-            prev = work[stage - 1]
-            for i in range(n):
-                tmp[i] = S[i] + h * prev[i]
-        if stage == 0 and xd0.shape[0] == 13:
-            for i in range(12):
-                k[i] = xd0[i]
-            k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
-            _add_wind(k, air)
-        else:
-            trig = kernels.stage_trig(S, trig0, tmp)  # at stage 0: trig0 itself, bit for bit
-            _plant_xdot(tmp, throttle, P, T, k[:13], air, trig)
-        _surface_rates(tmp, cmd_surf, actuators, k)
-        if tmp[S_TGT + 3] != heading:
-            heading = tmp[S_TGT + 3]
+            now = S[S_TGT + 3] + h * work[stage - 1][S_TGT + 3]
+        if now != heading:
+            heading = now
             c_head, s_head = math.cos(heading), math.sin(heading)
         target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
+    memo[0], memo[1], memo[2] = heading, c_head, s_head
+
+
+@njit(cache=_CACHE, inline="always")
+def rk4_finish(S, dt, work, actuators):
+    """RK4's weighted sum of the four stages ``work[0..3]`` into ``S``, the surfaces held inside
+    their limits."""
     k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
-    for i in range(n):
+    for i in range(S.shape[0]):
         S[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     if actuators:
         for i in range(3):
@@ -569,10 +605,10 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
     return _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, np.empty(SCRATCH_SIZE))
 
 
-SCRATCH_SIZE = 3 + kernels.AIR_SIZE + 5 * S_SIZE + 3 * 13 + 2 * OBS_SIZE
+SCRATCH_SIZE = 3 + kernels.AIR_SIZE + 5 * S_SIZE + 3 * 13 + 2 * OBS_SIZE + 3
 """Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
-five stage vectors, the truth's and the observation's derivatives, the sensed state, and the
-truth and the observation."""
+five stage vectors, the truth's and the observation's derivatives, the sensed state, the
+truth and the observation, and the target heading's last cosine and sine."""
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -587,71 +623,104 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
     metrics) keep their own reference counting.
     """
     n_steps, dt = int(P[P_N_STEPS]), P[P_DT]
-    latency, sample, air_every = int(P[P_LATENCY_STEPS]), int(P[P_SAMPLE_STEPS]), int(P[P_AIR_STEPS])
+    air_every, sample = int(P[P_AIR_STEPS]), int(P[P_SAMPLE_STEPS])
     actuators = P[P_ACTUATORS] > 0.5
-    noisy = sensors.has_noise(P[P_SENSORS:])
-    perturbed = not (P[P_AERO_SCALE] == P[P_CONTROL_SCALE] == P[P_MASS_SCALE] == P[P_INERTIA_SCALE] == 1.0)
-    surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
-    for i in range(kernels.AIR_SIZE):
-        air[i] = 0.0
-    cmd, diag = C[C_CMD : C_CMD + 3], C[C_DIAG : C_DIAG + DIAG_SIZE]
+    start_scratch(W)
     o = 3 + kernels.AIR_SIZE
     work = W[o : o + 5 * S_SIZE].reshape((5, S_SIZE))
-    o += 5 * S_SIZE
-    xd_truth, xd_obs, x_meas = W[o : o + 13], W[o + 13 : o + 26], W[o + 26 : o + 39]
-    o += 39
-    truth = W[o : o + OBS_SIZE]
-    obs = W[o + OBS_SIZE : o + 2 * OBS_SIZE] if (noisy or perturbed) else truth
+    surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
+    xd_truth = W[o + 5 * S_SIZE : o + 5 * S_SIZE + 13]
     # RK4's first stage reuses the truth's derivative of the flown aircraft at the step
     # start (the surfaces do not jump there when the actuators are on).
     first_stage = xd_truth if actuators else xd_truth[:0]
     vh, vv = _target_speeds(P)
-    air_on = AP.shape[0] > 1  # still air: the disturbance stays zero and the block never runs
+    memo = W[SCRATCH_SIZE - 3 :]
     air_phase, sample_phase = k0 % air_every, k0 % sample
     k_end = min(k1, n_steps + 1)
     for k in range(k0, k_end):
-        t = k * dt
-        status = _state_status(S, P)
-        observed = status == STATUS_RUNNING
-        trig = kernels.state_trig(S)  # the observation's, RK4's and the gust angles'
-        if observed:
-            if air_on and air_phase == 0:
-                air_fn(AP, AS, k // air_every, t, S[11], S[0], C[C_DISTANCE], air)
-                kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
-            status = _observe(
-                S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig
-            )
-        seen = _delayed(C, obs, k, latency)
-        if status == STATUS_RUNNING and sample_phase == 0:
-            status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)
-            if status == STATUS_RUNNING:
-                rk = P[P_RD : P_DVMAX + 1]
-                C[C_THROTTLE] = range_keeper_throttle(seen, rk[0], rk[1], rk[2], rk[3], rk[4], rk[5], T)
+        status, trig = step_front(
+            law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_phase == 0, sample_phase == 0
+        )
         if status != STATUS_RUNNING:
-            M[M_STATUS] = status
-            M[M_STOP_TIME] = t
-            if observed:
-                M[M_STOP_LOS] = truth[OBS.los_error_rad]
             return status
-        throttle = C[C_THROTTLE]
-        surf_cmd[0] = clip(cmd[1], -POSITION_LIMITS[0], POSITION_LIMITS[0])
-        surf_cmd[1] = clip(cmd[0], -POSITION_LIMITS[1], POSITION_LIMITS[1])
-        surf_cmd[2] = clip(cmd[2], -POSITION_LIMITS[2], POSITION_LIMITS[2])
-        if not actuators:
-            for i in range(3):
-                S[S_SURF + i] = surf_cmd[i]
-        _update_metrics(M, t, truth, S, surf_cmd, P)
-        if k < hist.shape[0]:
-            _record(hist[k], t, S, truth, xd_truth, surf_cmd, throttle, diag, air)
         if k < n_steps:
-            C[C_DISTANCE] += S[0] * dt
-            _rk4_step(S, surf_cmd, throttle, P, T, t, dt, work, first_stage, air, vh, vv, trig)
+            _rk4_step(S, surf_cmd, C[C_THROTTLE], P, T, k * dt, dt, work, first_stage, air, vh, vv, trig, memo)
         air_phase = 0 if air_phase + 1 == air_every else air_phase + 1
         sample_phase = 0 if sample_phase + 1 == sample else sample_phase + 1
     if k_end == n_steps + 1:
         M[M_STATUS] = STATUS_COMPLETED
         return STATUS_COMPLETED
     return STATUS_RUNNING
+
+
+@njit(cache=_CACHE, inline="always")
+def start_scratch(W):
+    """Zero the disturbance held in the scratch ``W`` (still air until the block first runs)
+    and forget the target heading's cosine and sine (:func:`rk4_target_stages`)."""
+    for i in range(kernels.AIR_SIZE):
+        W[3 + i] = 0.0
+    W[SCRATCH_SIZE - 3] = math.nan
+
+
+@njit(cache=_CACHE, inline="always")
+def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, law_now):
+    """Everything of step ``k`` before the integration, for one engagement: the stop checks,
+    the disturbance block (when ``air_now``), the observation, the law and range keeper
+    (when ``law_now``), the clipped commands into ``W[0:3]``, the metrics and the history row.
+
+    Returns (status, the state's sines, cosines and density factor for the integration). A
+    status other than RUNNING has been recorded in ``M`` and ends the flight. Shared by the
+    single-engagement loop (:func:`_fly`) and the lane-block loop (:mod:`smigc.block`), so
+    that both fly the same code; ``W`` is the engagement's scratch (:data:`SCRATCH_SIZE`).
+    """
+    n_steps, dt = int(P[P_N_STEPS]), P[P_DT]
+    latency = int(P[P_LATENCY_STEPS])
+    actuators = P[P_ACTUATORS] > 0.5
+    noisy = sensors.has_noise(P[P_SENSORS:])
+    perturbed = not (P[P_AERO_SCALE] == P[P_CONTROL_SCALE] == P[P_MASS_SCALE] == P[P_INERTIA_SCALE] == 1.0)
+    surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
+    cmd, diag = C[C_CMD : C_CMD + 3], C[C_DIAG : C_DIAG + DIAG_SIZE]
+    o = 3 + kernels.AIR_SIZE + 5 * S_SIZE
+    xd_truth, xd_obs, x_meas = W[o : o + 13], W[o + 13 : o + 26], W[o + 26 : o + 39]
+    o += 39
+    truth = W[o : o + OBS_SIZE]
+    obs = W[o + OBS_SIZE : o + 2 * OBS_SIZE] if (noisy or perturbed) else truth
+    vh, vv = _target_speeds(P)
+    air_on = AP.shape[0] > 1  # still air: the disturbance stays zero and the block never runs
+    t = k * dt
+    status = _state_status(S, P)
+    observed = status == STATUS_RUNNING
+    trig = kernels.state_trig(S)  # the observation's, RK4's and the gust angles'
+    if observed:
+        if air_on and air_now:
+            air_fn(AP, AS, k // int(P[P_AIR_STEPS]), t, S[11], S[0], C[C_DISTANCE], air)
+            kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
+        status = _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig)
+    seen = _delayed(C, obs, k, latency)
+    if status == STATUS_RUNNING and law_now:
+        status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)
+        if status == STATUS_RUNNING:
+            rk = P[P_RD : P_DVMAX + 1]
+            C[C_THROTTLE] = range_keeper_throttle(seen, rk[0], rk[1], rk[2], rk[3], rk[4], rk[5], T)
+    if status != STATUS_RUNNING:
+        M[M_STATUS] = status
+        M[M_STOP_TIME] = t
+        if observed:
+            M[M_STOP_LOS] = truth[OBS.los_error_rad]
+        return status, trig
+    throttle = C[C_THROTTLE]
+    surf_cmd[0] = clip(cmd[1], -POSITION_LIMITS[0], POSITION_LIMITS[0])
+    surf_cmd[1] = clip(cmd[0], -POSITION_LIMITS[1], POSITION_LIMITS[1])
+    surf_cmd[2] = clip(cmd[2], -POSITION_LIMITS[2], POSITION_LIMITS[2])
+    if not actuators:
+        for i in range(3):
+            S[S_SURF + i] = surf_cmd[i]
+    _update_metrics(M, t, truth, S, surf_cmd, P)
+    if k < hist.shape[0]:
+        _record(hist[k], t, S, truth, xd_truth, surf_cmd, throttle, diag, air)
+    if k < n_steps:
+        C[C_DISTANCE] += S[0] * dt
+    return STATUS_RUNNING, trig
 
 
 @njit(cache=_CACHE, inline="always")

@@ -182,8 +182,9 @@ def stop_message(status, stop_time_s: float | None, law: Law | None = None, code
 _COMPILE_NOTICE_GIVEN = False
 
 
-def ensure_compiled(law: Law, *, notify: bool = True) -> None:
-    """Compile (or load from numba's cache) the loop and ``law``'s step before timing a run.
+def ensure_compiled(law: Law, *, notify: bool = True, lanes: bool = False) -> None:
+    """Compile (or load from numba's cache) the loop and ``law``'s step before timing a run,
+    and with ``lanes`` the batch's lane-block loop (:mod:`smigc.block`).
 
     The first time this process compiles anything it says so once, through the
     ``smigc`` logger and a warning, because a cold compile takes a minute.
@@ -204,6 +205,10 @@ def ensure_compiled(law: Law, *, notify: bool = True) -> None:
             logging.getLogger("smigc").warning(text)
             warnings.warn(text, stacklevel=3)
     E.kernel()
+    if lanes:
+        from smigc import block
+
+        block.kernel()
     type(law).compiled_step()
 
 

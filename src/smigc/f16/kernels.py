@@ -137,16 +137,25 @@ def shifted_density_factor(sigma0, alt0, alt):
     """:func:`density_factor` at ``alt`` from its value ``sigma0`` at ``alt0``: (tfac/tfac0)**4.14
     = (1 + e)**4.14 by its binomial series through e^5 (|e| <= 1e-3, a climb of ~140 ft: the
     first term left out is below 1e-18), libm's pow beyond."""
+    sigma, beyond = shifted_density_series(sigma0, alt0, alt)
+    if beyond:
+        return density_factor(alt)
+    return sigma
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def shifted_density_series(sigma0, alt0, alt):
+    """(:func:`shifted_density_factor` by its series, whether the series is out of its range):
+    branch-free, so that the lane-block engine can evaluate it in every lane at once and
+    redo the few lanes out of range with :func:`shifted_density_factor`."""
     tfac0 = 1.0 - 0.703e-5 * alt0
     e = (0.703e-5 * (alt0 - alt)) / tfac0
-    if abs(e) > 1e-3:
-        return density_factor(alt)
     p = 4.14
     c2 = p * (p - 1.0) / 2.0
     c3 = p * (p - 1.0) * (p - 2.0) / 6.0
     c4 = p * (p - 1.0) * (p - 2.0) * (p - 3.0) / 24.0
     c5 = p * (p - 1.0) * (p - 2.0) * (p - 3.0) * (p - 4.0) / 120.0
-    return sigma0 * (1.0 + e * (p + e * (c2 + e * (c3 + e * (c4 + e * c5)))))
+    return sigma0 * (1.0 + e * (p + e * (c2 + e * (c3 + e * (c4 + e * c5))))), abs(e) > 1e-3
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -390,11 +399,19 @@ def _small_sincos(d):
 def shifted_trig(s0, c0, a0, a):
     """sin a, cos a from sin a0, cos a0 by the angle-addition formulas, the increment's sine
     and cosine by series (within 2 ulp of libm); libm at ``a`` when |a - a0| > 1/8."""
-    d = a - a0
-    if abs(d) > SMALL_ANGLE_RAD:
+    s, c, beyond = shifted_trig_series(s0, c0, a0, a)
+    if beyond:
         return math.sin(a), math.cos(a)
+    return s, c
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def shifted_trig_series(s0, c0, a0, a):
+    """(sin a, cos a by :func:`shifted_trig`'s series, whether |a - a0| is beyond its range):
+    the branch-free part, for the lane-block engine (see :func:`shifted_density_series`)."""
+    d = a - a0
     sd, cd = _small_sincos(d)
-    return s0 * cd + c0 * sd, c0 * cd - s0 * sd
+    return s0 * cd + c0 * sd, c0 * cd - s0 * sd, abs(d) > SMALL_ANGLE_RAD
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH)
@@ -409,6 +426,22 @@ def stage_trig(x0, trig0, x):
     sph, cph = shifted_trig(sph0, cph0, x0[3], x[3])
     spsi, cpsi = shifted_trig(spsi0, cpsi0, x0[5], x[5])
     return (cb, sb, ca, sa, sth, cth, sph, cph, spsi, cpsi, shifted_density_factor(sigma0, x0[11], x[11]))
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def stage_trig_series(x0, trig0, x):
+    """(:func:`stage_trig` by the series alone, whether any of them is out of its range): the
+    branch-free part that the lane-block engine evaluates in all its lanes at once
+    (:mod:`smigc.block`); a lane out of range is evaluated again by :func:`stage_trig`. Where
+    every series is in range the two give the same bits. ``x0``, ``x`` may be tuples."""
+    cb0, sb0, ca0, sa0, sth0, cth0, sph0, cph0, spsi0, cpsi0, sigma0 = trig0
+    sb, cb, f1 = shifted_trig_series(sb0, cb0, x0[2], x[2])
+    sa, ca, f2 = shifted_trig_series(sa0, ca0, x0[1], x[1])
+    sth, cth, f3 = shifted_trig_series(sth0, cth0, x0[4], x[4])
+    sph, cph, f4 = shifted_trig_series(sph0, cph0, x0[3], x[3])
+    spsi, cpsi, f5 = shifted_trig_series(spsi0, cpsi0, x0[5], x[5])
+    sigma, f6 = shifted_density_series(sigma0, x0[11], x[11])
+    return (cb, sb, ca, sa, sth, cth, sph, cph, spsi, cpsi, sigma), f1 | f2 | f3 | f4 | f5 | f6
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -457,6 +490,18 @@ def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
 def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale):
     """The state derivative into ``xd`` from :func:`plant_terms_trig` for an aircraft with the
     given scales (see :func:`xdot_scaled`, which returns the same tuple)."""
+    d, aux = plant_derivative(x, terms, xcg, aero_scale, control_scale, mass_scale, inertia_scale)
+    for i in range(13):
+        xd[i] = d[i]
+    return aux
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def plant_derivative(x, terms, xcg, aero_scale, control_scale, mass_scale, inertia_scale):
+    """:func:`plant_dynamics` returning the derivative as a 13-tuple instead of writing it:
+    (derivative, the 14 values :func:`xdot_scaled` returns). ``x`` may be an array or a
+    tuple of the 13 states; the lane-block engine (:mod:`smigc.block`) evaluates it on
+    tuples loaded from its lanes, with the same arithmetic and so the same bits."""
     (cbta, sbta, calp, salp, qbar, mach, pdot, t, vt_a, p_a, q_a, r_a), looked_up, angles = terms
     sth, cth, sph, cph, spsi, cpsi = angles
     vt = x[0]
@@ -466,7 +511,6 @@ def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, ine
     uu = vt * calp * cbta
     vv = vt * sbta
     ww = vt * salp * cbta
-    xd[12] = pdot
     cxt, cyt, czt, clt, cmt, cnt = aero_totals(looked_up, vt_a, p_a, q_a, r_a, xcg, aero_scale, control_scale)
     rm = RM_PER_SLUG / mass_scale
     ri = 1.0 / inertia_scale
@@ -478,23 +522,22 @@ def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, ine
     wdot = q * uu - p * vv + gcth * cph + rm * qs * czt
     dum = uu * uu + ww * ww
     vtdot = (uu * udot + vv * vdot + ww * wdot) / vt
-    xd[0] = vtdot
-    xd[1] = (uu * wdot - ww * udot) / dum
-    xd[2] = (vt * vdot - vv * vtdot) * cbta / dum
+    alphadot = (uu * wdot - ww * udot) / dum
+    betadot = (vt * vdot - vv * vtdot) * cbta / dum
 
     qsph = q * sph
     rcph = r * cph
-    xd[3] = p + (sth / cth) * (qsph + rcph)
-    xd[4] = q * cph - r * sph
-    xd[5] = (qsph + rcph) / cth
+    phidot = p + (sth / cth) * (qsph + rcph)
+    thetadot = q * cph - r * sph
+    psidot = (qsph + rcph) / cth
 
     roll = qs * B_FT * clt
     pitch = qs * CBAR_FT * cmt
     yaw = qs * B_FT * cnt
     c3, c4, c7, c9 = C3 * ri, C4 * ri, C7 * ri, C9 * ri
-    xd[6] = (C2 * p + C1 * r + c4 * HE) * q + c3 * roll + c4 * yaw
-    xd[7] = (C5 * p - c7 * HE) * r + C6 * (r * r - p * p) + c7 * pitch
-    xd[8] = (C8 * p - C2 * r + c9 * HE) * q + c4 * roll + c9 * yaw
+    pdot_ = (C2 * p + C1 * r + c4 * HE) * q + c3 * roll + c4 * yaw
+    qdot = (C5 * p - c7 * HE) * r + C6 * (r * r - p * p) + c7 * pitch
+    rdot = (C8 * p - C2 * r + c9 * HE) * q + c4 * roll + c9 * yaw
 
     t1 = sph * cpsi
     t2 = cph * sth
@@ -507,10 +550,13 @@ def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, ine
     s6 = t2 * cpsi + t3
     s7 = t2 * spsi - t1
     s8 = cph * cth
-    xd[9] = uu * s1 + vv * s3 + ww * s6
-    xd[10] = uu * s2 + vv * s4 + ww * s7
-    xd[11] = uu * sth - vv * s5 - ww * s8
-    return qbar, mach, t, cxt, cyt, czt, calp, salp, cbta, sbta, cph, sph, cth, sth
+    north_dot = uu * s1 + vv * s3 + ww * s6
+    east_dot = uu * s2 + vv * s4 + ww * s7
+    alt_dot = uu * sth - vv * s5 - ww * s8
+    return (
+        (vtdot, alphadot, betadot, phidot, thetadot, psidot, pdot_, qdot, rdot, north_dot, east_dot, alt_dot, pdot),
+        (qbar, mach, t, cxt, cyt, czt, calp, salp, cbta, sbta, cph, sph, cth, sth),
+    )
 
 
 AIR_SIZE = 12

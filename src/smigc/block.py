@@ -1,0 +1,402 @@
+"""The lane-block engine: a batch flown eight engagements at a time, its RK4 stages in SIMD.
+
+A batch member's step is the single run's (:func:`smigc.engine.step_front`: stops,
+disturbance, observation, law, range keeper, metrics, history), one engagement after the
+other. What differs is the integration: the chaser's three later RK4 stages (three of the
+step's four plant evaluations, with their stage states, sines and cosines, actuators and
+wind) are evaluated for :data:`LANES` engagements in one loop over lanes, which LLVM turns
+into AVX-512 code: one instruction per operation for all eight lanes, the table look-ups as
+gathers (docs/throughput.md).
+
+The same bits as a single run, by construction and by test:
+
+* every operation of a stage is an IEEE add, subtract, multiply, divide, square root, floor
+  or compare, so the vector code rounds exactly as the scalar code (the kernels' fast-math
+  set is ``nsz`` only: nothing is reordered or fused);
+* the stage's sines, cosines and density come from the step start's by the series of
+  :func:`smigc.f16.kernels.stage_trig_series`; a lane where a series is out of range (an
+  angle moving more than 1/8 rad within a step, a climb of ~140 ft) is evaluated again by
+  the single run's scalar code (libm), and so is the first stage, which reuses the
+  observation's derivative;
+* the target's stages and the weighted sum are the single run's code, per engagement.
+
+Lanes are slots, not engagements: a slot whose engagement ends (a stop, or its last step)
+takes the next one from the call's queue at once, so a batch whose members stop at
+different times keeps its lanes busy. A slot without an engagement computes a copy of a
+busy lane (never garbage, so never a NaN or denormal slow path) and its result is dropped.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+from numba import njit, types
+from numba.core.compiler import Compiler
+
+from smigc import engine as E
+from smigc.f16 import kernels
+from smigc.f16.actuators import BANDWIDTH_RPS, actuator_rate
+from smigc.laws.interface import LAW_FUNCTION, TABLES_TYPE
+
+_CACHE = True
+LANES = 8
+"""Engagements per SIMD block: one AVX-512 register of float64. 16 measured no faster."""
+
+NS = E.S_TGT
+"""The chaser's part of the state vector (13 model states, 3 surfaces) that the lanes integrate."""
+
+(
+    B_S0,
+    B_K0,
+    B_K1,
+    B_K2,
+    B_K3,
+    B_TRIG,
+    B_U,
+    B_PP,
+    B_AIR,
+    B_H,
+    B_DT,
+    B_FLAG,
+    B_END,
+) = (int(o) for o in np.cumsum([0, NS, NS, NS, NS, NS, 11, 4, 6, kernels.AIR_SIZE, 1, 1, 1]) * LANES)
+"""Offsets into the block scratch, field-major (field f of a lane at offset + f * LANES + lane):
+the chaser at the step start, its four stage derivatives, the step start's sines, cosines and
+density factor, (throttle, surface commands), (x_cg, the four model-error scales, actuators on),
+the disturbance, the stage's step h, the lane's time step (0 when the slot does not integrate
+this step) and the lanes a series left out of range."""
+BLOCK_SCRATCH_SIZE = B_END
+_FIELDS_TO_COPY = int(B_H) // LANES
+"""Fields per lane that a slot without an engagement copies from a busy one (all up to B_H)."""
+
+
+class NoAliasCompiler(Compiler):
+    """numba's compiler with its ``noalias`` flag on: array arguments are declared not to
+    overlap, which LLVM's loop vectoriser needs to widen a short loop (without it, it would
+    need run-time overlap checks, and it does not add them to a loop of eight iterations).
+    The flag exists in numba (parfors uses it) but has no ``njit`` option."""
+
+    def __init__(self, typingctx, targetctx, library, args, return_type, flags, locals):
+        flags = flags.copy()
+        flags.noalias = True
+        super().__init__(typingctx, targetctx, library, args, return_type, flags, locals)
+
+
+@njit(
+    cache=_CACHE,
+    fastmath=kernels._FASTMATH,
+    error_model="numpy",
+    _nrt=False,
+    pipeline_class=NoAliasCompiler,
+)
+def lane_stage(S0, KP, H, TRIG, U, PP, AIR, T, KO, FLAG):
+    """One later RK4 stage of the chaser in every lane: ``KO`` at ``S0 + H KP``.
+
+    Field-major blocks of :data:`LANES` lanes: ``S0``, ``KP``, ``KO`` (NS fields), ``TRIG``
+    (11, :func:`smigc.f16.kernels.state_trig` at ``S0``), ``U`` (throttle 0..1, elevator,
+    aileron, rudder commands deg), ``PP`` (x_cg, aero, control, mass, inertia scale,
+    actuators on), ``AIR`` (:data:`smigc.f16.kernels.AIR_SIZE`), ``H`` (1, s). ``FLAG`` is
+    set to 1 in a lane whose stage sines, cosines or density were out of their series' range
+    (its ``KO`` is then to be evaluated again by the scalar code). The arithmetic is
+    :func:`smigc.engine.rk4_chaser_stage`'s, operation for operation; compiled with
+    ``error_model="numpy"`` (a division has no exception exit, which would stop the loop
+    vectoriser) and without reference counting.
+    """
+    L = LANES
+    for c in range(L):  # c: the lane
+        h = H[c]
+        x0 = (
+            S0[0 * L + c], S0[1 * L + c], S0[2 * L + c], S0[3 * L + c], S0[4 * L + c], S0[5 * L + c],
+            S0[6 * L + c], S0[7 * L + c], S0[8 * L + c], S0[9 * L + c], S0[10 * L + c], S0[11 * L + c],
+            S0[12 * L + c],
+        )  # fmt: skip
+        x = (
+            x0[0] + h * KP[0 * L + c], x0[1] + h * KP[1 * L + c], x0[2] + h * KP[2 * L + c],
+            x0[3] + h * KP[3 * L + c], x0[4] + h * KP[4 * L + c], x0[5] + h * KP[5 * L + c],
+            x0[6] + h * KP[6 * L + c], x0[7] + h * KP[7 * L + c], x0[8] + h * KP[8 * L + c],
+            x0[9] + h * KP[9 * L + c], x0[10] + h * KP[10 * L + c], x0[11] + h * KP[11 * L + c],
+            x0[12] + h * KP[12 * L + c],
+        )  # fmt: skip
+        el = S0[13 * L + c] + h * KP[13 * L + c]
+        ail = S0[14 * L + c] + h * KP[14 * L + c]
+        rdr = S0[15 * L + c] + h * KP[15 * L + c]
+        trig0 = (
+            TRIG[0 * L + c], TRIG[1 * L + c], TRIG[2 * L + c], TRIG[3 * L + c], TRIG[4 * L + c], TRIG[5 * L + c],
+            TRIG[6 * L + c], TRIG[7 * L + c], TRIG[8 * L + c], TRIG[9 * L + c], TRIG[10 * L + c],
+        )  # fmt: skip
+        trig, beyond = kernels.stage_trig_series(x0, trig0, x)
+        FLAG[c] = 1.0 if beyond else 0.0
+        air = (
+            AIR[0 * L + c], AIR[1 * L + c], AIR[2 * L + c], AIR[3 * L + c], AIR[4 * L + c], AIR[5 * L + c],
+            AIR[6 * L + c], AIR[7 * L + c], AIR[8 * L + c], AIR[9 * L + c], AIR[10 * L + c], AIR[11 * L + c],
+        )  # fmt: skip
+        terms = kernels.plant_terms_trig(x, U[0 * L + c], el, ail, rdr, T, air, trig)
+        d, _ = kernels.plant_derivative(
+            x, terms, PP[0 * L + c], PP[1 * L + c], PP[2 * L + c], PP[3 * L + c], PP[4 * L + c]
+        )
+        for i in range(9):
+            KO[i * L + c] = d[i]
+        KO[9 * L + c] = d[9] + air[0]
+        KO[10 * L + c] = d[10] + air[1]
+        KO[11 * L + c] = d[11] - air[2]
+        KO[12 * L + c] = d[12]
+        on = PP[5 * L + c] > 0.5
+        r0 = actuator_rate(el, U[1 * L + c], BANDWIDTH_RPS, E.RATE_LIMITS[0], E.POSITION_LIMITS[0])
+        r1 = actuator_rate(ail, U[2 * L + c], BANDWIDTH_RPS, E.RATE_LIMITS[1], E.POSITION_LIMITS[1])
+        r2 = actuator_rate(rdr, U[3 * L + c], BANDWIDTH_RPS, E.RATE_LIMITS[2], E.POSITION_LIMITS[2])
+        KO[13 * L + c] = r0 if on else 0.0
+        KO[14 * L + c] = r1 if on else 0.0
+        KO[15 * L + c] = r2 if on else 0.0
+
+
+@njit(cache=_CACHE, inline="always")
+def _load_lane(B, lane, S, W, work0, P, throttle, trig):
+    """Lane ``lane`` of the block scratch from an engagement at its step start: state ``S``, its
+    scratch ``W`` (clipped commands, disturbance, first stage in the work rows) and ``P``."""
+    L = LANES
+    for f in range(NS):
+        B[B_S0 + f * L + lane] = S[f]
+        B[B_K0 + f * L + lane] = work0[f]
+    for f in range(11):
+        B[B_TRIG + f * L + lane] = trig[f]
+    B[B_U + lane] = throttle
+    for f in range(3):
+        B[B_U + (f + 1) * L + lane] = W[f]
+    B[B_PP + lane] = P[E.P_XCG]
+    B[B_PP + 1 * L + lane] = P[E.P_AERO_SCALE]
+    B[B_PP + 2 * L + lane] = P[E.P_CONTROL_SCALE]
+    B[B_PP + 3 * L + lane] = P[E.P_MASS_SCALE]
+    B[B_PP + 4 * L + lane] = P[E.P_INERTIA_SCALE]
+    B[B_PP + 5 * L + lane] = P[E.P_ACTUATORS]
+    for f in range(kernels.AIR_SIZE):
+        B[B_AIR + f * L + lane] = W[3 + f]
+
+
+@njit(cache=_CACHE, inline="always")
+def _copy_lane(B, dst, src):
+    """A slot without an engagement takes a copy of a busy lane's inputs."""
+    L = LANES
+    for f in range(_FIELDS_TO_COPY):
+        B[f * L + dst] = B[f * L + src]
+
+
+@njit(cache=_CACHE, inline="always")
+def _redo_stage_scalar(B, lane, stage, S, W, work, P, T):
+    """Stage ``stage`` (1..3) of lane ``lane`` by the single run's scalar code (libm where a
+    series is out of range), over the lane's vector result."""
+    L = LANES
+    prev, k, tmp = work[1], work[2], work[4]
+    po = B_K0 + (stage - 1) * NS * L
+    for f in range(NS):
+        prev[f] = B[po + f * L + lane]
+    cmd = W[0:3]
+    air = W[3 : 3 + kernels.AIR_SIZE]
+    t = B_TRIG + lane
+    trig0 = (
+        B[t], B[t + L], B[t + 2 * L], B[t + 3 * L], B[t + 4 * L], B[t + 5 * L], B[t + 6 * L], B[t + 7 * L],
+        B[t + 8 * L], B[t + 9 * L], B[t + 10 * L],
+    )  # fmt: skip
+    E.rk4_chaser_stage(S, cmd, B[B_U + lane], P, T, B[B_H + lane], prev, k, tmp, air, trig0, P[E.P_ACTUATORS] > 0.5)
+    ko = po + NS * L
+    for f in range(NS):
+        B[ko + f * L + lane] = k[f]
+
+
+@njit(cache=_CACHE, inline="always")
+def _finish_lane(B, lane, S, W, work, P, t, dt):
+    """The target's stages and RK4's weighted sum for lane ``lane`` (the single run's code)."""
+    L = LANES
+    for stage in range(1, 4):
+        ko = B_K0 + stage * NS * L
+        k = work[stage]
+        for f in range(NS):
+            k[f] = B[ko + f * L + lane]
+    vh, vv = E._target_speeds(P)
+    E.rk4_target_stages(S, P, t, dt, work, vh, vv, W[E.SCRATCH_SIZE - 3 :])
+    E.rk4_finish(S, dt, work, P[E.P_ACTUATORS] > 0.5)
+
+
+@njit(cache=_CACHE, nogil=True, _nrt=False)
+def _fly_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist, W, WK, B, slot):
+    """:func:`run_lanes` given its scratch: ``W`` (LANES, SCRATCH_SIZE) the slots' engine
+    scratch (whose RK4 rows are unused here), ``WK`` (LANES, 5, S_SIZE) their RK4 rows,
+    ``B`` (:data:`BLOCK_SCRATCH_SIZE`) the lanes, ``slot`` (2 LANES int64) each slot's
+    engagement (-1: none) and step. Compiled without reference counting, as
+    :func:`smigc.engine._fly` is (every array is an argument or a view of one)."""
+    L = LANES
+    n_queue = queue.shape[0]
+    taken = 0
+    for lane in range(L):
+        slot[lane] = -1
+    while True:
+        busy = -1
+        for lane in range(L):
+            j = slot[lane]
+            while j < 0 or slot[L + lane] >= min(k1, int(P[j, E.P_N_STEPS]) + 1):
+                if j >= 0 and k1 >= int(P[j, E.P_N_STEPS]) + 1:
+                    M[j, E.M_STATUS] = E.STATUS_COMPLETED
+                if taken == n_queue:
+                    j = -1
+                    break
+                j = queue[taken]
+                taken += 1
+                slot[L + lane] = 0
+                E.start_scratch(W[lane])
+            slot[lane] = j
+            B[B_DT + lane] = 0.0
+            if j < 0:
+                continue
+            k = slot[L + lane]
+            Pj = P[j]
+            status, trig = E.step_front(
+                law, air_fn, S[j], C[j], Pj, T, LP[j], LS[j], AP[j], AS[j], M[j], k, hist[j], W[lane],
+                k % int(Pj[E.P_AIR_STEPS]) == 0, k % int(Pj[E.P_SAMPLE_STEPS]) == 0,
+            )  # fmt: skip
+            if status != E.STATUS_RUNNING:
+                slot[lane] = -1
+                continue
+            slot[L + lane] = k + 1
+            if k >= int(Pj[E.P_N_STEPS]):
+                continue
+            _start_lane(B, lane, S[j], C[j], W[lane], WK[lane], Pj, T, trig)
+            busy = lane
+        if busy < 0:
+            if taken == n_queue:
+                idle = True
+                for lane in range(L):
+                    idle &= slot[lane] < 0
+                if idle:
+                    return
+            continue
+        _integrate(B, slot, busy, S, W, WK, P, T)
+
+
+@njit(cache=_CACHE, inline="always")
+def _integrate(B, slot, busy, S, W, WK, P, T):
+    """RK4 for every lane loaded this step (``B[B_DT + lane]`` > 0; ``busy`` is one of them):
+    the three later stages in SIMD, lanes out of the series' range again in scalar code,
+    then each engagement's target stages and weighted sum. Returns how many lane stages
+    were evaluated again."""
+    L = LANES
+    redone = 0
+    for lane in range(L):
+        if B[B_DT + lane] == 0.0:
+            _copy_lane(B, lane, busy)
+    for stage in range(1, 4):
+        for lane in range(L):
+            dt = B[B_DT + lane] if B[B_DT + lane] != 0.0 else B[B_DT + busy]
+            B[B_H + lane] = dt if stage == 3 else 0.5 * dt
+        lane_stage(
+            B[B_S0 : B_S0 + NS * L],
+            B[B_K0 + (stage - 1) * NS * L : B_K0 + stage * NS * L],
+            B[B_H : B_H + L],
+            B[B_TRIG : B_TRIG + 11 * L],
+            B[B_U : B_U + 4 * L],
+            B[B_PP : B_PP + 6 * L],
+            B[B_AIR : B_AIR + kernels.AIR_SIZE * L],
+            T,
+            B[B_K0 + stage * NS * L : B_K0 + (stage + 1) * NS * L],
+            B[B_FLAG : B_FLAG + L],
+        )
+        for lane in range(L):
+            if B[B_DT + lane] != 0.0 and B[B_FLAG + lane] != 0.0:
+                j = slot[lane]
+                _redo_stage_scalar(B, lane, stage, S[j], W[lane], WK[lane], P[j], T)
+                redone += 1
+    for lane in range(L):
+        if B[B_DT + lane] != 0.0:
+            j = slot[lane]
+            dt = B[B_DT + lane]
+            _finish_lane(B, lane, S[j], W[lane], WK[lane], P[j], (slot[L + lane] - 1) * dt, dt)
+    return redone
+
+
+@njit(cache=_CACHE)
+def rk4_lanes(S, throttle, P, T, W, k):
+    """One RK4 step, at step ``k``, of the engagements in the rows of ``S`` (at most LANES)
+    by the lane engine's integration, as :func:`smigc.engine.rk4_step` takes it for one:
+    row j's scratch ``W[j]`` (:data:`smigc.engine.SCRATCH_SIZE`) holds its clipped surface
+    commands, its disturbance and, when its actuators are on, the plant derivative at
+    ``S[j]`` (where the observation leaves it); ``throttle[j]`` is its throttle. Returns how
+    many lane stages the scalar code evaluated again. For tests and benchmarks."""
+    n = S.shape[0]
+    WK = np.zeros((LANES, 5, E.S_SIZE))
+    B = np.zeros(BLOCK_SCRATCH_SIZE)
+    slot = np.full(2 * LANES, -1, np.int64)
+    C = np.zeros((n, E.C_RING))
+    for j in range(n):
+        C[j, E.C_THROTTLE] = throttle[j]
+        W[j, E.SCRATCH_SIZE - 3] = np.nan
+        slot[j] = j
+        slot[LANES + j] = k + 1
+        _start_lane(B, j, S[j], C[j], W[j], WK[j], P[j], T, kernels.state_trig(S[j]))
+    return _integrate(B, slot, 0, S, W, WK, P, T)
+
+
+@njit(cache=_CACHE, inline="always")
+def _start_lane(B, lane, S, C, W, work, P, T, trig):
+    """An engagement's step start into lane ``lane``: its first RK4 stage (the single run's code)
+    and everything :func:`lane_stage` reads; ``B[B_DT + lane]`` = its step marks it integrating."""
+    work0 = 3 + kernels.AIR_SIZE
+    xd_truth = W[work0 + 5 * E.S_SIZE : work0 + 5 * E.S_SIZE + 13]
+    throttle = C[E.C_THROTTLE]
+    first = xd_truth if P[E.P_ACTUATORS] > 0.5 else xd_truth[:0]
+    E.rk4_first_stage(S, W[0:3], throttle, P, T, work, first, W[3 : 3 + kernels.AIR_SIZE], trig)
+    _load_lane(B, lane, S, W, work[0], P, throttle, trig)
+    B[B_DT + lane] = P[E.P_DT]
+
+
+RUN_SIGNATURE = types.void(
+    LAW_FUNCTION,
+    E.AIR_FUNCTION,
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    TABLES_TYPE,
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.int64[::1],
+    types.int64,
+    types.float64[:, :, ::1],
+)
+"""``run_lanes(law, air, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist)``: the stacked arrays
+of :func:`smigc.engine.run_steps`, one row per engagement."""
+
+
+@njit(cache=_CACHE, nogil=True)
+def run_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist):
+    """Fly the engagements (rows of the stacked arrays) listed in ``queue``, steps 0 ..
+    ``k1 - 1``, :data:`LANES` at a time; each row ends as :func:`smigc.engine.run_steps`
+    would leave it (state, loop and law state, metrics with the status, history rows).
+    Releases the GIL: threads may fly disjoint queues of the same arrays."""
+    W = np.zeros((LANES, E.SCRATCH_SIZE))
+    WK = np.zeros((LANES, 5, E.S_SIZE))
+    B = np.zeros(BLOCK_SCRATCH_SIZE)
+    slot = np.empty(2 * LANES, np.int64)
+    _fly_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist, W, WK, B, slot)
+
+
+_READY = False
+_LOCK = threading.Lock()
+
+
+def kernel():
+    """:func:`run_lanes` compiled once for :data:`RUN_SIGNATURE` (from numba's cache after the
+    first time). Thread-safe, as :func:`smigc.engine.kernel`."""
+    global _READY
+    if not _READY:
+        with _LOCK:
+            if not _READY:
+                run_lanes.compile(RUN_SIGNATURE)
+                run_lanes.disable_compile()
+                _READY = True
+    return run_lanes
+
+
+def is_compiled() -> bool:
+    """True when this process has the lane engine compiled or loaded."""
+    return _READY

@@ -1,0 +1,131 @@
+"""The lane-block engine (smigc.block): its SIMD integration equals the single run's, bit for bit.
+
+Whole batches against single runs are in test_batch.py (members, histories, durations,
+thread counts, order); here the integration step itself on states built to reach every
+path: actuators on and off, model error, gusts and wind, a partial block, and rates high
+enough that a stage's angle leaves the series' range (the scalar fallback).
+"""
+
+from __future__ import annotations
+
+import platform
+
+import numpy as np
+import pytest
+from numba import njit
+
+from smigc import block
+from smigc import engine as E
+from smigc.f16 import kernels
+from smigc.f16.tables import packed_tables
+from smigc.scenario import load_scenario
+from smigc.sim import pack
+
+T = packed_tables()
+DT = 0.01
+
+
+@njit(cache=True)
+def _derivative_at(S, throttle, P, T, W):
+    """The plant derivative at S (what the observation leaves in the scratch for RK4's first stage)."""
+    o = 3 + kernels.AIR_SIZE + 5 * E.S_SIZE
+    E._plant_xdot(S, throttle, P, T, W[o : o + 13], W[3 : 3 + kernels.AIR_SIZE], kernels.state_trig(S))
+
+
+def _lanes(n: int, seed: int, *, fast: bool = False):
+    """``n`` engagements' states, throttles, parameters and scratch around the paper chaser."""
+    p = pack(load_scenario("paper"))
+    rng = np.random.default_rng(seed)
+    S = np.tile(p.state, (n, 1))
+    P = np.tile(p.params, (n, 1))
+    W = np.zeros((n, E.SCRATCH_SIZE))
+    S[:, 0] *= rng.uniform(0.7, 1.5, n)
+    S[:, 1] = rng.uniform(-0.2, 0.6, n)
+    S[:, 2] = rng.uniform(-0.2, 0.2, n)
+    S[:, 3:6] = rng.uniform(-3.0, 3.0, (n, 3))
+    S[:, 4] = rng.uniform(-1.2, 1.2, n)
+    S[:, 6:9] = rng.uniform(-1.0, 1.0, (n, 3)) * (40.0 if fast else 1.0)
+    S[:, 11] = rng.uniform(500.0, 30000.0, n)
+    S[:, 12] = rng.uniform(0.0, 100.0, n)
+    S[:, E.S_SURF : E.S_SURF + 3] = rng.uniform(-15.0, 15.0, (n, 3))
+    S[:, E.S_TGT + 3] = rng.uniform(-3.0, 3.0, n)
+    throttle = rng.uniform(0.0, 1.0, n)
+    W[:, 0:3] = rng.uniform(-25.0, 25.0, (n, 3))
+    P[::2, E.P_ACTUATORS] = 0.0
+    P[1::3, E.P_AERO_SCALE] = rng.uniform(0.9, 1.1, len(range(1, n, 3)))
+    P[1::3, E.P_MASS_SCALE] = rng.uniform(0.9, 1.1, len(range(1, n, 3)))
+    P[2::3, E.P_TGT_KIND] = 1.0
+    P[2::3, E.P_TGT_RATE] = 0.05
+    W[1::2, 3:6] = rng.normal(0.0, 10.0, (len(range(1, n, 2)), 3))  # steady wind, ft/s
+    W[1::2, 9:15] = rng.normal(0.0, 0.02, (len(range(1, n, 2)), 6))  # angular gust, dV/dalpha/dbeta
+    for j in range(n):
+        _derivative_at(S[j], throttle[j], P[j], T, W[j])
+    return S, throttle, P, W
+
+
+def _scalar_step(S, throttle, P, W, k):
+    """Each row by the single run's integration (smigc.engine.rk4_step)."""
+    out = S.copy()
+    o = 3 + kernels.AIR_SIZE + 5 * E.S_SIZE
+    for j in range(S.shape[0]):
+        work = np.zeros((5, E.S_SIZE))
+        xd0 = W[j, o : o + 13].copy() if P[j, E.P_ACTUATORS] > 0.5 else np.zeros(0)
+        E.rk4_step(
+            out[j], W[j, 0:3].copy(), throttle[j], P[j], T, k * DT, DT, work, xd0, W[j, 3 : 3 + kernels.AIR_SIZE].copy()
+        )
+    return out
+
+
+@pytest.mark.parametrize("n", [1, 3, 8])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_lane_integration_equals_the_single_run_bit_for_bit(n, seed):
+    S, throttle, P, W = _lanes(n, seed)
+    expected = _scalar_step(S, throttle, P, W, 7)
+    lanes = S.copy()
+    redone = block.rk4_lanes(lanes, throttle, P, T, W.copy(), 7)
+    assert redone == 0
+    assert np.array_equal(lanes, expected), np.abs(lanes - expected).max()
+    assert not np.array_equal(lanes[:, :13], S[:, :13])  # it did integrate
+
+
+def test_lanes_out_of_the_series_range_take_the_scalar_code_and_still_agree():
+    S, throttle, P, W = _lanes(8, 3, fast=True)  # 40 rad/s: 0.2 rad in half a step
+    expected = _scalar_step(S, throttle, P, W, 0)
+    lanes = S.copy()
+    redone = block.rk4_lanes(lanes, throttle, P, T, W.copy(), 0)
+    assert redone > 0
+    assert np.array_equal(lanes, expected, equal_nan=True)
+
+
+def test_a_lane_does_not_depend_on_its_neighbours():
+    S, throttle, P, W = _lanes(8, 4)
+    together = S.copy()
+    block.rk4_lanes(together, throttle, P, T, W.copy(), 3)
+    order = np.array([5, 2, 7, 0, 3, 6, 1, 4])
+    shuffled = S[order].copy()
+    block.rk4_lanes(shuffled, throttle[order].copy(), P[order].copy(), T, W[order].copy(), 3)
+    assert np.array_equal(shuffled, together[order])
+    alone = S[6:7].copy()
+    block.rk4_lanes(alone, throttle[6:7].copy(), P[6:7].copy(), T, W[6:7].copy(), 3)
+    assert np.array_equal(alone[0], together[6])
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="checks x86 SIMD instructions")
+def test_the_lane_stage_is_vectorised():
+    """The lane stage compiles to packed double arithmetic and calls no libm function: the
+    compile recipe (noalias arguments, numpy error model, no reference counting, flat arrays
+    with a compile-time lane count) is what the loop vectoriser needs; lose one and the
+    engine silently falls back to one lane at a time."""
+    fresh = njit(fastmath=kernels._FASTMATH, error_model="numpy", _nrt=False, pipeline_class=block.NoAliasCompiler)(
+        block.lane_stage.py_func
+    )
+    L = block.LANES
+    v = lambda n: np.zeros(n * L)  # noqa: E731
+    fresh(v(block.NS), v(block.NS), v(1), v(11), v(4), v(6), v(kernels.AIR_SIZE), T, v(block.NS), v(1))
+    asm = next(iter(fresh.inspect_asm().values()))
+    packed = sum(asm.count(op) for op in ("vmulpd", "vaddpd", "vsubpd", "vdivpd"))
+    scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd", "vdivsd"))
+    assert packed > 200, (packed, scalar)
+    assert packed > 5 * scalar, (packed, scalar)
+    for fn in ("sin", "cos", "pow", "atan"):
+        assert f"call{fn}" not in asm.replace("\t", "").replace(" ", ""), fn
