@@ -67,8 +67,8 @@ density factor, (throttle, surface commands), (x_cg, the four model-error scales
 the disturbance, the stage's step h, the lane's time step (0 when the slot does not integrate
 this step) and the lanes a series left out of range."""
 BLOCK_SCRATCH_SIZE = B_END
-_FIELDS_TO_COPY = int(B_H) // LANES
-"""Fields per lane that a slot without an engagement copies from a busy one (all up to B_H)."""
+_INPUT_FIELDS = (B_H - B_TRIG) // LANES
+"""Fields per lane from B_TRIG to B_H (sines and cosines, commands, parameters, disturbance)."""
 
 
 class NoAliasCompiler(Compiler):
@@ -175,10 +175,13 @@ def _load_lane(B, lane, S, W, work0, P, throttle, trig):
 
 @njit(cache=_CACHE, inline="always")
 def _copy_lane(B, dst, src):
-    """A slot without an engagement takes a copy of a busy lane's inputs."""
+    """A slot without an engagement takes a copy of a busy lane's inputs (its step start, first
+    stage, sines and cosines, commands, parameters and disturbance)."""
     L = LANES
-    for f in range(_FIELDS_TO_COPY):
-        B[f * L + dst] = B[f * L + src]
+    for f in range(2 * NS):
+        B[B_S0 + f * L + dst] = B[B_S0 + f * L + src]
+    for f in range(_INPUT_FIELDS):
+        B[B_TRIG + f * L + dst] = B[B_TRIG + f * L + src]
 
 
 @njit(cache=_CACHE, inline="always")
@@ -207,14 +210,16 @@ def _redo_stage_scalar(B, lane, stage, S, W, work, P, T):
 def _finish_lane(B, lane, S, W, work, P, t, dt):
     """The target's stages and RK4's weighted sum for lane ``lane`` (the single run's code)."""
     L = LANES
-    for stage in range(1, 4):
-        ko = B_K0 + stage * NS * L
-        k = work[stage]
-        for f in range(NS):
-            k[f] = B[ko + f * L + lane]
-    vh, vv = E._target_speeds(P)
-    E.rk4_target_stages(S, P, t, dt, work, vh, vv, W[E.SCRATCH_SIZE - 3 :])
-    E.rk4_finish(S, dt, work, P[E.P_ACTUATORS] > 0.5)
+    memo = W[E.W_MEMO : E.W_MEMO + 3]
+    E.rk4_target_stages(S, P, t, dt, work, W[E.W_CONST], W[E.W_CONST + 1], memo)
+    for f in range(NS):
+        o = f * L + lane
+        S[f] += E.rk4_increment(dt, B[B_K0 + o], B[B_K1 + o], B[B_K2 + o], B[B_K3 + o])
+    k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
+    for i in range(NS, E.S_SIZE):
+        S[i] += E.rk4_increment(dt, k1[i], k2[i], k3[i], k4[i])
+    if P[E.P_ACTUATORS] > 0.5:
+        E.clip_surfaces(S)
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -242,7 +247,7 @@ def _fly_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist, W, W
                 j = queue[taken]
                 taken += 1
                 slot[L + lane] = 0
-                E.start_scratch(W[lane])
+                E.start_scratch(W[lane], P[j])
             slot[lane] = j
             B[B_DT + lane] = 0.0
             if j < 0:
@@ -327,7 +332,7 @@ def rk4_lanes(S, throttle, P, T, W, k):
     C = np.zeros((n, E.C_RING))
     for j in range(n):
         C[j, E.C_THROTTLE] = throttle[j]
-        W[j, E.SCRATCH_SIZE - 3] = np.nan
+        E.scratch_constants(W[j], P[j])
         slot[j] = j
         slot[LANES + j] = k + 1
         _start_lane(B, j, S[j], C[j], W[j], WK[j], P[j], T, kernels.state_trig(S[j]))

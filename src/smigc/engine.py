@@ -382,10 +382,22 @@ def rk4_finish(S, dt, work, actuators):
     their limits."""
     k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
     for i in range(S.shape[0]):
-        S[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        S[i] += rk4_increment(dt, k1[i], k2[i], k3[i], k4[i])
     if actuators:
-        for i in range(3):
-            S[S_SURF + i] = clip(S[S_SURF + i], -POSITION_LIMITS[i], POSITION_LIMITS[i])
+        clip_surfaces(S)
+
+
+@njit(cache=_CACHE, inline="always")
+def rk4_increment(dt, k1, k2, k3, k4):
+    """RK4's weighted sum of one element's four stage derivatives over the step ``dt``."""
+    return dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+@njit(cache=_CACHE, inline="always")
+def clip_surfaces(S):
+    """The surface positions held inside their limits (after a step with the actuators on)."""
+    for i in range(3):
+        S[S_SURF + i] = clip(S[S_SURF + i], -POSITION_LIMITS[i], POSITION_LIMITS[i])
 
 
 @njit(cache=_CACHE)
@@ -605,10 +617,14 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
     return _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, np.empty(SCRATCH_SIZE))
 
 
-SCRATCH_SIZE = 3 + kernels.AIR_SIZE + 5 * S_SIZE + 3 * 13 + 2 * OBS_SIZE + 3
+W_CONST = 3 + kernels.AIR_SIZE + 5 * S_SIZE + 3 * 13 + 2 * OBS_SIZE
+W_MEMO = W_CONST + 4
+SCRATCH_SIZE = W_MEMO + 3
 """Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
 five stage vectors, the truth's and the observation's derivatives, the sensed state, the
-truth and the observation, and the target heading's last cosine and sine."""
+truth and the observation; from W_CONST what :func:`start_scratch` derives from P once per
+flight (the target's horizontal and vertical speeds, noisy sensors, model error), from W_MEMO
+the target heading's last cosine and sine (:func:`rk4_target_stages`)."""
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -625,7 +641,6 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
     n_steps, dt = int(P[P_N_STEPS]), P[P_DT]
     air_every, sample = int(P[P_AIR_STEPS]), int(P[P_SAMPLE_STEPS])
     actuators = P[P_ACTUATORS] > 0.5
-    start_scratch(W)
     o = 3 + kernels.AIR_SIZE
     work = W[o : o + 5 * S_SIZE].reshape((5, S_SIZE))
     surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
@@ -633,8 +648,9 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
     # RK4's first stage reuses the truth's derivative of the flown aircraft at the step
     # start (the surfaces do not jump there when the actuators are on).
     first_stage = xd_truth if actuators else xd_truth[:0]
-    vh, vv = _target_speeds(P)
-    memo = W[SCRATCH_SIZE - 3 :]
+    start_scratch(W, P)
+    vh, vv = W[W_CONST], W[W_CONST + 1]
+    memo = W[W_MEMO : W_MEMO + 3]
     air_phase, sample_phase = k0 % air_every, k0 % sample
     k_end = min(k1, n_steps + 1)
     for k in range(k0, k_end):
@@ -654,12 +670,23 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
 
 
 @njit(cache=_CACHE, inline="always")
-def start_scratch(W):
-    """Zero the disturbance held in the scratch ``W`` (still air until the block first runs)
-    and forget the target heading's cosine and sine (:func:`rk4_target_stages`)."""
+def start_scratch(W, P):
+    """Start a flight's scratch ``W``: the disturbance zero (still air until the block first
+    runs), what the step reads of ``P`` that never changes (at W_CONST) and no target heading
+    remembered (:func:`rk4_target_stages`)."""
     for i in range(kernels.AIR_SIZE):
         W[3 + i] = 0.0
-    W[SCRATCH_SIZE - 3] = math.nan
+    scratch_constants(W, P)
+
+
+@njit(cache=_CACHE, inline="always")
+def scratch_constants(W, P):
+    """The part of :func:`start_scratch` that reads ``P``: W_CONST and W_MEMO."""
+    W[W_CONST], W[W_CONST + 1] = _target_speeds(P)
+    W[W_CONST + 2] = 1.0 if sensors.has_noise(P[P_SENSORS:]) else 0.0
+    perturbed = not (P[P_AERO_SCALE] == P[P_CONTROL_SCALE] == P[P_MASS_SCALE] == P[P_INERTIA_SCALE] == 1.0)
+    W[W_CONST + 3] = 1.0 if perturbed else 0.0
+    W[W_MEMO] = math.nan
 
 
 @njit(cache=_CACHE, inline="always")
@@ -676,8 +703,8 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     n_steps, dt = int(P[P_N_STEPS]), P[P_DT]
     latency = int(P[P_LATENCY_STEPS])
     actuators = P[P_ACTUATORS] > 0.5
-    noisy = sensors.has_noise(P[P_SENSORS:])
-    perturbed = not (P[P_AERO_SCALE] == P[P_CONTROL_SCALE] == P[P_MASS_SCALE] == P[P_INERTIA_SCALE] == 1.0)
+    noisy = W[W_CONST + 2] != 0.0
+    perturbed = W[W_CONST + 3] != 0.0
     surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
     cmd, diag = C[C_CMD : C_CMD + 3], C[C_DIAG : C_DIAG + DIAG_SIZE]
     o = 3 + kernels.AIR_SIZE + 5 * S_SIZE
@@ -685,7 +712,7 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     o += 39
     truth = W[o : o + OBS_SIZE]
     obs = W[o + OBS_SIZE : o + 2 * OBS_SIZE] if (noisy or perturbed) else truth
-    vh, vv = _target_speeds(P)
+    vh, vv = W[W_CONST], W[W_CONST + 1]
     air_on = AP.shape[0] > 1  # still air: the disturbance stays zero and the block never runs
     t = k * dt
     status = _state_status(S, P)
