@@ -916,6 +916,76 @@ def _rk4_cycle(SS, CC, PP, T, TT, XD0, m):
     return acc
 
 
+def _lanes_inputs(SS, CC, PP, XD0):
+    """The snapshots as the lane engine's integration takes them (block.rk4_lanes): throttles
+    and per-row scratch holding the held surfaces as commands, still air and the first stage."""
+    n = SS.shape[0]
+    W = np.zeros((n, E.SCRATCH_SIZE))
+    W[:, 0:3] = SS[:, E.S_SURF : E.S_SURF + 3]
+    o = 3 + _AIR_SIZE + 5 * E.S_SIZE
+    W[:, o : o + 13] = XD0
+    return np.ascontiguousarray(CC[:, E.C_THROTTLE]), W
+
+
+def _make_lanes_cycle():
+    from smigc import block
+
+    rk4_lanes, L = block.rk4_lanes, block.LANES
+
+    @njit(cache=False)
+    def lanes_cycle(SS, TH, PP, T, W, m):
+        """``m`` engagement-steps of the lane engine's RK4 (block.rk4_lanes on 8 snapshots at a
+        time, cycled), the same states, commands and first stages as _rk4_cycle."""
+        n = (SS.shape[0] // L) * L
+        S = np.empty((L, SS.shape[1]))
+        Wl = np.empty((L, W.shape[1]))
+        acc = 0.0
+        for i in range(0, m, L):
+            j0 = i % n
+            for r in range(L):
+                for k in range(SS.shape[1]):
+                    S[r, k] = SS[j0 + r, k]
+                for k in range(W.shape[1]):
+                    Wl[r, k] = W[j0 + r, k]
+            rk4_lanes(S, TH[j0 : j0 + L], PP[j0 : j0 + L], T, Wl, 0)
+            acc += S[0, 0] + S[L - 1, 1]
+        return acc
+
+    return lanes_cycle
+
+
+def _has_lanes() -> bool:
+    try:
+        from smigc import block  # noqa: F401
+    except ImportError:  # a tree before 0.5.0: no lane engine
+        return False
+    return True
+
+
+class _RunStepsTimer:
+    """The same members flown one at a time through engine.run_steps (how batch.run flew them
+    before the lane engine, 0.5.0), one thread, compiled flight only."""
+
+    def __init__(self, packed, T):
+        self.packed, self.T = packed, T
+        self.samples: list[float] = []
+
+    def __call__(self):
+        run, hist = E.kernel(), np.zeros((0, E.H_SIZE))
+        spent = 0.0
+        for p in self.packed:
+            step_fn = type(p.controller).compiled_step()
+            air_fn = E.air_kernel(p.air_params.size > 1)
+            S, C, LS, AS = p.state.copy(), p.controller_state.copy(), p.law_state.copy(), p.air_state.copy()
+            M = np.zeros(E.M_SIZE)
+            E.init_metrics(M)
+            rows = int(p.params[E.P_N_STEPS]) + 1
+            t0 = time.perf_counter()
+            run(step_fn, air_fn, S, C, p.params, self.T, p.law_params, LS, p.air_params, AS, M, 0, rows, hist)
+            spent += time.perf_counter() - t0
+        self.samples.append(spent)
+
+
 @njit(cache=False, **_NO_NRT)
 def _xdot_cycle(SS, CC, PP, T, m):
     """``m`` kernels.xdot_scaled calls (one RK4 stage's plant, model error on, still air as the
@@ -1075,9 +1145,22 @@ def step_cost(ctx: Context) -> list[Row]:
         _observe_cycle_nominal(SS, CC, PP, T, TT, 1, OO1)
     threads = numba.get_num_threads()
     whole1, whole = _CompiledTimer(members), _CompiledTimer(members)
+    lanes = _has_lanes()
+    extra_cases = {}
+    if lanes:
+        single = _RunStepsTimer(packed, T)
+        TH, WL = _lanes_inputs(SS, CC, PP, XD0)
+        with _compiling("the lanes cycle", "rk4_step"):
+            lanes_cycle = _make_lanes_cycle()
+            lanes_cycle(SS, TH, PP, T, WL, 8)
+        extra_cases = {
+            "single": single,
+            "rk4_lanes": lambda: lanes_cycle(SS, TH, PP, T, WL, m),
+        }
 
     t = best_of_interleaved(
         {
+            **extra_cases,
             "whole1": _one_thread(whole1),
             "whole": whole,
             "rk4": lambda: _rk4_cycle(SS, CC, PP, T, TT, XD0, m),
@@ -1095,6 +1178,8 @@ def step_cost(ctx: Context) -> list[Row]:
     # the compiled flight only (batch.run's packing excluded), best of the repeats after the warm-up
     t["whole1"] = _timing_of(whole1.samples[1:] or whole1.samples)
     t["whole"] = _timing_of(whole.samples[1:] or whole.samples)
+    if lanes:
+        t["single"] = _timing_of(single.samples[1:] or single.samples)
     step_ns = t["whole1"].best * per_step
     batch_ns = t["whole"].best * threads * per_step
     rk4_ns = t["rk4"].best * ns
@@ -1109,7 +1194,9 @@ def step_cost(ctx: Context) -> list[Row]:
     paired = hasattr(importlib.import_module("smigc.laws.context"), "observe_pair_into")
     n_obs_plant = 2 if perturbed and not paired else 1
     rk4_plant_ns = n_rk4_plant * xdot_ns
-    rest_ns = step_ns - rk4_ns - obs_ns - law_ns
+    # the parts are the one-engagement loop's: apportion its step (the lanes' is below)
+    ref_ns = t["single"].best * per_step if lanes else step_ns
+    rest_ns = ref_ns - rk4_ns - obs_ns - law_ns
     dt = members[0].simulation.step_s
     parts = {
         "rk4_plant_ns": rk4_plant_ns,
@@ -1123,7 +1210,8 @@ def step_cost(ctx: Context) -> list[Row]:
     ctx.cache["step_profile"] = parts
 
     def part(metric, value, note=""):
-        return Row(sec, metric, value, "ns/step", ratio=value / step_ns, ratio_desc="share of step", note=note)
+        desc = "share of the run_steps step" if lanes else "share of step"
+        return Row(sec, metric, value, "ns/step", ratio=value / ref_ns, ratio_desc=desc, note=note)
 
     rows = [
         timing_row(
@@ -1190,8 +1278,10 @@ def step_cost(ctx: Context) -> list[Row]:
         part(
             "  rest: status checks, metrics, clipping, air block, latency ring (by difference)",
             rest_ns,
-            note="whole step - the parts; small or negative: the isolated loops lose the overlap the fused loop gets",
+            note=("run_steps' step" if lanes else "whole step")
+            + " - the parts; small or negative: the isolated loops lose the overlap the fused loop gets",
         ),
+        *(_lanes_rows(sec, t, per_step, ns, step_ns, rk4_ns) if lanes else []),
         timing_row(
             sec,
             "  one kernels.xdot_scaled (the physics unit)",
@@ -1204,6 +1294,34 @@ def step_cost(ctx: Context) -> list[Row]:
         ),
     ]
     return rows
+
+
+def _lanes_rows(sec, t, per_step, ns, step_ns, rk4_ns) -> list[Row]:
+    """The lane engine (0.5.0) against the one-engagement loop, in the same run."""
+    single_ns = t["single"].best * per_step
+    lanes_rk4_ns = t["rk4_lanes"].best * ns
+    return [
+        timing_row(
+            sec,
+            "  the same members one at a time through engine.run_steps (before 0.5.0), 1 thread",
+            t["single"],
+            per_step,
+            "ns/step",
+            ratio=single_ns / step_ns,
+            ratio_desc="lane engine speed-up",
+            note=f"{single_ns - step_ns:.0f} ns a step saved by the lanes; both bit-identical",
+        ),
+        timing_row(
+            sec,
+            "  RK4 in lanes: block.rk4_lanes, 8 engagements a call, per engagement",
+            t["rk4_lanes"],
+            ns,
+            "ns/step",
+            ratio=rk4_ns / lanes_rk4_ns,
+            ratio_desc="engine.rk4_step / lanes",
+            note=f"engine.rk4_step {rk4_ns:.0f} ns on the same states and commands; includes loading the lanes",
+        ),
+    ]
 
 
 def _timing_of(samples: list[float]) -> Timing:
