@@ -198,16 +198,16 @@ def fly_arrays(step_fn, S, C, P, T, LP, LS, AP, AS, M, rows: int, hist) -> None:
     """Fly every row of the stacked arrays through the lane-block engine (:func:`smigc.block.run_lanes`),
     in parallel threads.
 
-    The rows are split into contiguous queues, a few per thread, so that a thread that draws
-    short engagements takes another queue; each queue keeps its :data:`smigc.block.LANES`
-    lanes busy until it runs dry. All rows fly in real air or all in still air (``AP`` one
+    The rows are split into contiguous queues, two per thread (one on one thread), so that a
+    thread that draws short engagements takes another queue; each queue keeps its
+    :data:`smigc.block.LANES` lanes busy until it runs dry. All rows fly in real air or all in still air (``AP`` one
     float wide): the batch groups them.
     """
     run = block.kernel()
     air_fn = E.air_kernel(AP.shape[1] > 1)
     m = S.shape[0]
     n_threads = min(threads(), max(1, m // block.LANES))
-    size = max(block.LANES, -(-m // (2 * n_threads)))
+    size = m if n_threads == 1 else max(block.LANES, -(-m // (2 * n_threads)))
     queues = [np.arange(i, min(i + size, m), dtype=np.int64) for i in range(0, m, size)]
 
     def one(queue: np.ndarray) -> None:

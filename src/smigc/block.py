@@ -43,6 +43,9 @@ _CACHE = True
 LANES = 8
 """Engagements per SIMD block: one AVX-512 register of float64. 16 measured no faster."""
 
+SCALAR_BELOW = 2
+"""With this many loaded lanes or fewer (a queue running dry), the stages run in scalar code,
+lane by lane: the eight-lane stage costs about as much as three scalar ones. The same bits."""
 NS = E.S_TGT
 """The chaser's part of the state vector (13 model states, 3 surfaces) that the lanes integrate."""
 
@@ -282,9 +285,23 @@ def _integrate(B, slot, busy, S, W, WK, P, T):
     """RK4 for every lane loaded this step (``B[B_DT + lane]`` > 0; ``busy`` is one of them):
     the three later stages in SIMD, lanes out of the series' range again in scalar code,
     then each engagement's target stages and weighted sum. Returns how many lane stages
-    were evaluated again."""
+    were evaluated again. With :data:`SCALAR_BELOW` loaded lanes or fewer, all stages are
+    the scalar code's."""
     L = LANES
     redone = 0
+    live = 0
+    for lane in range(L):
+        live += B[B_DT + lane] != 0.0
+    if live <= SCALAR_BELOW:
+        for stage in range(1, 4):
+            for lane in range(L):
+                if B[B_DT + lane] != 0.0:
+                    dt = B[B_DT + lane]
+                    B[B_H + lane] = dt if stage == 3 else 0.5 * dt
+                    j = slot[lane]
+                    _redo_stage_scalar(B, lane, stage, S[j], W[lane], WK[lane], P[j], T)
+        _finish_lanes(B, slot, S, W, WK, P)
+        return redone
     for lane in range(L):
         if B[B_DT + lane] == 0.0:
             _copy_lane(B, lane, busy)
@@ -309,12 +326,19 @@ def _integrate(B, slot, busy, S, W, WK, P, T):
                 j = slot[lane]
                 _redo_stage_scalar(B, lane, stage, S[j], W[lane], WK[lane], P[j], T)
                 redone += 1
+    _finish_lanes(B, slot, S, W, WK, P)
+    return redone
+
+
+@njit(cache=_CACHE, inline="always")
+def _finish_lanes(B, slot, S, W, WK, P):
+    """:func:`_finish_lane` for every lane loaded this step."""
+    L = LANES
     for lane in range(L):
         if B[B_DT + lane] != 0.0:
             j = slot[lane]
             dt = B[B_DT + lane]
             _finish_lane(B, lane, S[j], W[lane], WK[lane], P[j], (slot[L + lane] - 1) * dt, dt)
-    return redone
 
 
 @njit(cache=_CACHE)
