@@ -25,7 +25,19 @@ def loop_is_cached() -> bool:
         return False
 
 
-def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False) -> float:
+def lanes_are_cached() -> bool:
+    """True when numba's cache holds an up-to-date lane-block loop (the batches' loop)."""
+    from smigc import block
+
+    if block.is_compiled():
+        return True
+    try:
+        return bool(block.run_lanes._cache._cache_file._load_index())
+    except Exception:  # numba's internals changed: assume a compile
+        return False
+
+
+def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False, lanes: bool = False) -> float:
     """Compile or load the loop and the laws' steps; returns the seconds it took.
 
     On a TTY a timer counts while it works (from the first second on); elsewhere a
@@ -36,7 +48,7 @@ def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False) -> 
     stream = sys.stderr if stream is None else stream
     laws = list(laws)
     tty = hasattr(stream, "isatty") and stream.isatty()
-    cold = not loop_is_cached()
+    cold = not loop_is_cached() or (lanes and not lanes_are_cached())
     done = threading.Event()
     start = time.perf_counter()
     what = "compiling the engagement loop (first run on this machine; numba caches it)" if cold else "loading kernels"
@@ -56,7 +68,7 @@ def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False) -> 
         print(f"smigc: {what}...", file=stream, flush=True)
     try:
         for law in laws:
-            ensure_compiled(law, notify=False)
+            ensure_compiled(law, notify=False, lanes=lanes)
         if air:
             from smigc import engine
 
