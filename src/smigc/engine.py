@@ -301,7 +301,8 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     of a steady turn) reuses its cosine and sine.
     """
     vh, vv = _target_speeds(P)
-    memo = np.full(3, np.nan)
+    memo = work[4][S_TGT : S_TGT + 3]  # the stage state's target part is unused: no allocation here
+    memo[0] = math.nan
     _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, kernels.state_trig(S), memo)
 
 
