@@ -138,8 +138,8 @@ def lane_stage(S0, KP, H, TRIG, U, PP, AIR, T, KO, FLAG):
         d, _ = kernels.plant_derivative(
             x, terms, PP[0 * L + c], PP[1 * L + c], PP[2 * L + c], PP[3 * L + c], PP[4 * L + c]
         )
-        for i in range(9):
-            KO[i * L + c] = d[i]
+        KO[c], KO[L + c], KO[2 * L + c], KO[3 * L + c], KO[4 * L + c] = d[0], d[1], d[2], d[3], d[4]
+        KO[5 * L + c], KO[6 * L + c], KO[7 * L + c], KO[8 * L + c] = d[5], d[6], d[7], d[8]
         KO[9 * L + c] = d[9] + air[0]
         KO[10 * L + c] = d[10] + air[1]
         KO[11 * L + c] = d[11] - air[2]
@@ -370,8 +370,12 @@ def _start_lane(B, lane, S, C, W, work, P, T, trig):
     work0 = 3 + kernels.AIR_SIZE
     xd_truth = W[work0 + 5 * E.S_SIZE : work0 + 5 * E.S_SIZE + 13]
     throttle = C[E.C_THROTTLE]
-    first = xd_truth if P[E.P_ACTUATORS] > 0.5 else xd_truth[:0]
-    E.rk4_first_stage(S, W[0:3], throttle, P, T, work, first, W[3 : 3 + kernels.AIR_SIZE], trig)
+    actuators = P[E.P_ACTUATORS] > 0.5
+    air = W[3 : 3 + kernels.AIR_SIZE]
+    if actuators:
+        E.rk4_first_stage(S, W[0:3], throttle, actuators, work[0], xd_truth, air)
+    else:
+        E.rk4_chaser_stage(S, W[0:3], throttle, P, T, 0.0, work[0], work[0], work[4], air, trig, actuators)
     _load_lane(B, lane, S, W, work[0], P, throttle, trig)
     B[B_DT + lane] = P[E.P_DT]
 

@@ -317,39 +317,65 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0,
     """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s),
     the sines and cosines of the state's angles ``trig0`` (``kernels.state_trig(S)``; the
     stages take theirs by angle addition from them, ``kernels.stage_trig``) and the target
-    heading's last cosine and sine ``memo`` (:func:`rk4_target_stages`)."""
+    heading's last cosine and sine ``memo`` (heading, cos, sin).
+
+    One loop over the four stages with one plant call site: written so, the step is ~40 ns
+    cheaper than the same arithmetic through the stage helpers below (which the lane engine
+    uses, and which tests/test_block.py holds to these bits)."""
+    tmp = work[4]
+    n = S.shape[0]
+    active = t + 0.5 * dt >= P[P_TGT_START]
     actuators = P[P_ACTUATORS] > 0.5
-    rk4_first_stage(S, cmd_surf, throttle, P, T, work, xd0, air, trig0)
-    for stage in range(1, 4):
-        h = dt if stage == 3 else 0.5 * dt
-        rk4_chaser_stage(S, cmd_surf, throttle, P, T, h, work[stage - 1], work[stage], work[4], air, trig0, actuators)
-    rk4_target_stages(S, P, t, dt, work, vh, vv, memo)
+    kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
+    heading, c_head, s_head = memo[0], memo[1], memo[2]
+    for stage in range(4):
+        k = work[stage]
+        h = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
+        if stage == 0:
+            for i in range(S_TGT):
+                tmp[i] = S[i]
+            now = S[S_TGT + 3]
+        else:
+            prev = work[stage - 1]
+            for i in range(S_TGT):
+                tmp[i] = S[i] + h * prev[i]
+            now = S[S_TGT + 3] + h * prev[S_TGT + 3]
+        if stage == 0 and xd0.shape[0] == 13:
+            for i in range(12):
+                k[i] = xd0[i]
+            k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
+            _add_wind(k, air)
+        else:
+            trig = kernels.stage_trig(S, trig0, tmp)  # at stage 0: trig0 itself, bit for bit
+            _plant_xdot(tmp, throttle, P, T, k[:13], air, trig)
+        _surface_rates(tmp, cmd_surf, actuators, k)
+        if now != heading:
+            heading = now
+            c_head, s_head = math.cos(heading), math.sin(heading)
+        target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
+    memo[0], memo[1], memo[2] = heading, c_head, s_head
     rk4_finish(S, dt, work, actuators)
 
 
 @njit(cache=_CACHE, inline="always")
-def rk4_first_stage(S, cmd_surf, throttle, P, T, work, xd0, air, trig0):
-    """RK4's first stage of the chaser (model states and surfaces) into ``work[0]``: from the
-    derivative ``xd0`` when it holds one (13; only the power lag is evaluated again), else a
-    plant evaluation at ``S``."""
-    k = work[0]
-    if xd0.shape[0] == 13:
-        for i in range(12):
-            k[i] = xd0[i]
-        k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
-        _add_wind(k, air)
-    else:
-        _plant_xdot(S, throttle, P, T, k[:13], air, trig0)
-    _surface_rates(S, cmd_surf, P[P_ACTUATORS] > 0.5, k)
+def rk4_first_stage(S, cmd_surf, throttle, actuators, k, xd0, air):
+    """RK4's first stage of the chaser (model states and surfaces) into ``k`` from the plant
+    derivative ``xd0`` (13) at ``S``: only the power lag, the one part that depends on the new
+    throttle, is evaluated again (the surfaces do not jump when the actuators are on)."""
+    for i in range(12):
+        k[i] = xd0[i]
+    k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
+    _add_wind(k, air)
+    _surface_rates(S, cmd_surf, actuators, k)
 
 
 @njit(cache=_CACHE, inline="always")
 def rk4_chaser_stage(S, cmd_surf, throttle, P, T, h, prev, k, tmp, air, trig0, actuators):
-    """One later RK4 stage of the chaser: ``k`` (its first S_TGT elements) at
-    ``S + h prev``, using ``tmp`` as the stage state."""
+    """One RK4 stage of the chaser: ``k`` (its first S_TGT elements) at ``S + h prev``, using
+    ``tmp`` as the stage state; ``h`` = 0 is the first stage, at ``S`` itself (``prev`` unread)."""
     for i in range(S_TGT):
-        tmp[i] = S[i] + h * prev[i]
-    trig = kernels.stage_trig(S, trig0, tmp)
+        tmp[i] = S[i] if h == 0.0 else S[i] + h * prev[i]
+    trig = kernels.stage_trig(S, trig0, tmp)  # at S itself: trig0, bit for bit
     _plant_xdot(tmp, throttle, P, T, k[:13], air, trig)
     _surface_rates(tmp, cmd_surf, actuators, k)
 
@@ -361,20 +387,28 @@ def rk4_target_stages(S, P, t, dt, work, vh, vv, memo):
     its cosine and sine in ``memo`` (heading, cos, sin: every stage of a straight flight, the
     two midpoint stages of a steady turn), reuses them."""
     active = t + 0.5 * dt >= P[P_TGT_START]
-    kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
     heading, c_head, s_head = memo[0], memo[1], memo[2]
     for stage in range(4):
         h = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
-        k = work[stage]
-        if stage == 0:
-            now = S[S_TGT + 3]
-        else:
-            now = S[S_TGT + 3] + h * work[stage - 1][S_TGT + 3]
-        if now != heading:
-            heading = now
-            c_head, s_head = math.cos(heading), math.sin(heading)
-        target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
+        heading, c_head, s_head = rk4_target_stage(S, P, stage, h, t, active, work, vh, vv, heading, c_head, s_head)
     memo[0], memo[1], memo[2] = heading, c_head, s_head
+
+
+@njit(cache=_CACHE, inline="always")
+def rk4_target_stage(S, P, stage, h, t, active, work, vh, vv, heading, c_head, s_head):
+    """The target's RK4 stage ``stage`` (at ``S + h work[stage - 1]``) into ``work[stage]``,
+    reusing the cosine and sine of the last ``heading`` when its heading is the same;
+    returns the heading with its cosine and sine."""
+    if stage == 0:
+        now = S[S_TGT + 3]
+    else:
+        now = S[S_TGT + 3] + h * work[stage - 1][S_TGT + 3]
+    if now != heading:
+        heading = now
+        c_head, s_head = math.cos(heading), math.sin(heading)
+    kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
+    target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, work[stage][S_TGT:])
+    return heading, c_head, s_head
 
 
 @njit(cache=_CACHE, inline="always")

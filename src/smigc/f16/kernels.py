@@ -491,8 +491,8 @@ def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, ine
     """The state derivative into ``xd`` from :func:`plant_terms_trig` for an aircraft with the
     given scales (see :func:`xdot_scaled`, which returns the same tuple)."""
     d, aux = plant_derivative(x, terms, xcg, aero_scale, control_scale, mass_scale, inertia_scale)
-    for i in range(13):
-        xd[i] = d[i]
+    xd[0], xd[1], xd[2], xd[3], xd[4], xd[5], xd[6] = d[0], d[1], d[2], d[3], d[4], d[5], d[6]
+    xd[7], xd[8], xd[9], xd[10], xd[11], xd[12] = d[7], d[8], d[9], d[10], d[11], d[12]
     return aux
 
 
