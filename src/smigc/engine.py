@@ -319,11 +319,10 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0,
     stages take theirs by angle addition from them, ``kernels.stage_trig``) and the target
     heading's last cosine and sine ``memo`` (heading, cos, sin).
 
-    One loop over the four stages with one plant call site: written so, the step is ~40 ns
+    One loop over the four stages with one plant call site: written so, the step is ~50 ns
     cheaper than the same arithmetic through the stage helpers below (which the lane engine
     uses, and which tests/test_block.py holds to these bits)."""
     tmp = work[4]
-    n = S.shape[0]
     active = t + 0.5 * dt >= P[P_TGT_START]
     actuators = P[P_ACTUATORS] > 0.5
     kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
