@@ -82,7 +82,8 @@ class NoAliasCompiler(Compiler):
 
     def __init__(self, typingctx, targetctx, library, args, return_type, flags, locals):
         flags = flags.copy()
-        flags.noalias = True
+        if hasattr(flags, "noalias"):  # a numba without the flag compiles the lanes unvectorised
+            flags.noalias = True
         super().__init__(typingctx, targetctx, library, args, return_type, flags, locals)
 
 
