@@ -28,8 +28,6 @@ busy lane (never garbage, so never a NaN or denormal slow path) and its result i
 
 from __future__ import annotations
 
-import threading
-
 import numpy as np
 from numba import njit, types
 from numba.core.compiler import Compiler
@@ -414,23 +412,11 @@ def run_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist):
     _fly_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist, W, WK, B, slot)
 
 
-_READY = False
-_LOCK = threading.Lock()
-
-
 def kernel():
-    """:func:`run_lanes` compiled once for :data:`RUN_SIGNATURE` (from numba's cache after the
-    first time). Thread-safe, as :func:`smigc.engine.kernel`."""
-    global _READY
-    if not _READY:
-        with _LOCK:
-            if not _READY:
-                run_lanes.compile(RUN_SIGNATURE)
-                run_lanes.disable_compile()
-                _READY = True
-    return run_lanes
+    """:func:`run_lanes` compiled once for :data:`RUN_SIGNATURE` (:func:`smigc.engine.load_once`)."""
+    return E.load_once(run_lanes, RUN_SIGNATURE)
 
 
 def is_compiled() -> bool:
     """True when this process has the lane engine compiled or loaded."""
-    return _READY
+    return E.is_loaded(run_lanes)

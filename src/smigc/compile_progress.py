@@ -17,22 +17,20 @@ def loop_is_cached() -> bool:
     """True when numba's cache holds an up-to-date engagement loop (a run will load, not compile, it)."""
     from smigc import engine as E
 
-    if E.is_compiled():
-        return True
-    try:
-        return bool(E.run_steps._cache._cache_file._load_index())
-    except Exception:  # numba's internals changed: assume a compile
-        return False
+    return E.is_compiled() or _in_cache(E.run_steps)
 
 
 def lanes_are_cached() -> bool:
     """True when numba's cache holds an up-to-date lane-block loop (the batches' loop)."""
     from smigc import block
 
-    if block.is_compiled():
-        return True
+    return block.is_compiled() or _in_cache(block.run_lanes)
+
+
+def _in_cache(dispatcher) -> bool:
+    """True when numba's cache index for ``dispatcher`` has an entry."""
     try:
-        return bool(block.run_lanes._cache._cache_file._load_index())
+        return bool(dispatcher._cache._cache_file._load_index())
     except Exception:  # numba's internals changed: assume a compile
         return False
 

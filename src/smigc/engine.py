@@ -799,21 +799,31 @@ def _delayed(C, obs, k, latency):
     return ring[old : old + OBS_SIZE]
 
 
-_READY = False
+_LOADED: set = set()
 _LOCK = threading.Lock()
 
 
-def kernel():
-    """:func:`run_steps` compiled once for :data:`RUN_SIGNATURE` (from numba's cache after the
-    first time). Thread-safe: threads that ask at once wait for the one that loads it."""
-    global _READY
-    if not _READY:
+def load_once(dispatcher, signature):
+    """``dispatcher`` compiled once for ``signature`` (from numba's cache after the first time),
+    then closed to other signatures. Thread-safe: threads that ask at once wait for the one
+    that loads it (two loading one loop at once race in numba's ``disable_compile``)."""
+    if id(dispatcher) not in _LOADED:
         with _LOCK:
-            if not _READY:
-                run_steps.compile(RUN_SIGNATURE)
-                run_steps.disable_compile()
-                _READY = True
-    return run_steps
+            if id(dispatcher) not in _LOADED:
+                dispatcher.compile(signature)
+                dispatcher.disable_compile()
+                _LOADED.add(id(dispatcher))
+    return dispatcher
+
+
+def is_loaded(dispatcher) -> bool:
+    """True when :func:`load_once` has loaded ``dispatcher`` in this process."""
+    return id(dispatcher) in _LOADED
+
+
+def kernel():
+    """:func:`run_steps` compiled once for :data:`RUN_SIGNATURE` (:func:`load_once`)."""
+    return load_once(run_steps, RUN_SIGNATURE)
 
 
 _AIR_READY: dict = {}
@@ -839,4 +849,4 @@ def _air_kernel(air_on: bool):
 
 def is_compiled() -> bool:
     """True when this process has the loop compiled or loaded (so a call will not compile)."""
-    return _READY
+    return is_loaded(run_steps)
