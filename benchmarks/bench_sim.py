@@ -609,6 +609,10 @@ ENGINE_FUNCTIONS = {
     "_observe": (
         (
             *("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
+            *("air", "vh", "vv", "trig0", "memo"),
+        ),
+        (
+            *("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
             *("air", "vh", "vv", "trig0"),
         ),
         (
@@ -868,13 +872,27 @@ def _observe_air_speeds_trig(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas
     return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig)
 
 
-_OBSERVE_TRIG = (_params(getattr(E, "_observe", None)) or ())[-1:] == ("trig0",)
+@njit(cache=False, inline="always")
+def _observe_memo(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
+    # as run_steps calls it since 0.5.1: the target heading's cosine and sine kept in a memo
+    # (a fresh one here: computed every call, as for a turning target)
+    vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
+    vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
+    trig = kernels.state_trig(S)
+    memo = np.full(3, np.nan)
+    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo)
+
+
+_OBSERVE_MEMO = (_params(getattr(E, "_observe", None)) or ())[-1:] == ("memo",)
+_OBSERVE_TRIG = _OBSERVE_MEMO or (_params(getattr(E, "_observe", None)) or ())[-1:] == ("trig0",)
 _OBSERVE_SPEEDS = _OBSERVE_TRIG or (_params(getattr(E, "_observe", None)) or ())[-2:] == ("vh", "vv")
 """The observation takes the target's speeds precomputed by the loop (the kernel work of issue 12)."""
 _PLANT = _plant_air if _HAS_AIR else _plant_no_air
 _RK4 = _rk4_air if _HAS_AIR else _rk4_no_air
 _OBSERVE = (
-    _observe_air_speeds_trig
+    _observe_memo
+    if _OBSERVE_MEMO
+    else _observe_air_speeds_trig
     if _OBSERVE_TRIG
     else _observe_air_speeds
     if _OBSERVE_SPEEDS
@@ -922,7 +940,7 @@ def _lanes_inputs(SS, CC, PP, XD0):
     n = SS.shape[0]
     W = np.zeros((n, E.SCRATCH_SIZE))
     W[:, 0:3] = SS[:, E.S_SURF : E.S_SURF + 3]
-    o = 3 + _AIR_SIZE + 5 * E.S_SIZE
+    o = getattr(E, "W_XD_TRUTH", 3 + _AIR_SIZE + 5 * E.S_SIZE)
     W[:, o : o + 13] = XD0
     return np.ascontiguousarray(CC[:, E.C_THROTTLE]), W
 

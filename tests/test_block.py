@@ -28,7 +28,7 @@ DT = 0.01
 @njit(cache=True)
 def _derivative_at(S, throttle, P, T, W):
     """The plant derivative at S (what the observation leaves in the scratch for RK4's first stage)."""
-    o = 3 + kernels.AIR_SIZE + 5 * E.S_SIZE
+    o = E.W_XD_TRUTH
     E._plant_xdot(S, throttle, P, T, W[o : o + 13], W[3 : 3 + kernels.AIR_SIZE], kernels.state_trig(S))
 
 
@@ -66,7 +66,7 @@ def _lanes(n: int, seed: int, *, fast: bool = False):
 def _scalar_step(S, throttle, P, W, k):
     """Each row by the single run's integration (smigc.engine.rk4_step)."""
     out = S.copy()
-    o = 3 + kernels.AIR_SIZE + 5 * E.S_SIZE
+    o = E.W_XD_TRUTH
     for j in range(S.shape[0]):
         work = np.zeros((5, E.S_SIZE))
         xd0 = W[j, o : o + 13].copy() if P[j, E.P_ACTUATORS] > 0.5 else np.zeros(0)

@@ -283,3 +283,47 @@ def test_ppg_di_rejects_bad_parameters(kwargs, field):
 def test_ppg_di_rejects_unknown_parameters():
     with pytest.raises(LawError, match=r"^controller\.ppg-di\.navigation_const\b.*unknown"):
         PPGDI(navigation_const=2.0)
+
+
+def _newton_afresh(ctx, fn_req, lo, hi):
+    """alpha_for_normal_force as it was before it took its first iterate's cos, sin and
+    lift-curve slope from the observation: every iterate evaluated (the reference)."""
+    qs, ft = ctx[OBS.qbar_area_lbf], ctx[OBS.thrust_lbf]
+    vt, beta, q, el = ctx[OBS.speed_fps], ctx[OBS.beta_rad], ctx[OBS.q_rps], ctx[OBS.elevator_deg]
+    a = min(max(ctx[OBS.alpha_rad], lo), hi)
+    for _ in range(8):
+        ca, sa = math.cos(a), math.sin(a)
+        f = qs * kernels.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
+        df = qs * kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa) + ft * ca
+        if not df > 1e-9:
+            break
+        a_new = min(max(a - f / df, lo), hi)
+        if abs(a_new - a) < pd.NEWTON_DONE_RAD:
+            return a_new
+        a = a_new
+    return a
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_newton_first_iterate_from_the_observation_is_bit_identical(samples, law):
+    """The first Newton iterate reuses the observation's cos, sin and lift-curve slope at the
+    observed alpha; the solve must equal, bit for bit, the one that evaluates them afresh, at
+    demands that converge inside the limits and at ones that clip (where the start is clipped
+    too, and nothing may be reused)."""
+    lo0, hi = (math.radians(v) for v in law.alpha_cmd_limits_deg)
+    reused = 0
+    for S, thr, P in samples:
+        ctx, _, _ = observe(S, thr, P)
+        assert ctx[OBS.lift_slope_per_rad] == kernels.lift_curve_slope_trig(
+            ctx[OBS.speed_fps], ctx[OBS.alpha_rad], ctx[OBS.beta_rad], ctx[OBS.q_rps], ctx[OBS.elevator_deg], T,
+            math.cos(ctx[OBS.alpha_rad]), math.sin(ctx[OBS.alpha_rad]),
+        )  # fmt: skip
+        # the law's limits, and a lower limit above the observed alpha (the start is clipped)
+        for lo in (lo0, ctx[OBS.alpha_rad] + 0.01):
+            reused += lo <= ctx[OBS.alpha_rad] <= hi
+            for target_alpha in (lo + 0.2 * (hi - lo), ctx[OBS.alpha_rad] + 0.01, lo + 0.9 * (hi - lo), hi + 0.1):
+                fn_req = normal_force(S, min(max(target_alpha, lo), hi), ctx) + (
+                    0.5 * ctx[OBS.qbar_area_lbf] if target_alpha > hi else 0.0
+                )
+                assert pd.alpha_for_normal_force(ctx, fn_req, lo, hi, T) == _newton_afresh(ctx, fn_req, lo, hi)
+    assert reused >= 10

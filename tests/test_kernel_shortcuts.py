@@ -211,3 +211,24 @@ def test_gust_angles_equal_the_definitions(scale_fps):
         assert air[9] == pytest.approx(dv, abs=1e-11 * x[0])
         assert air[10] == pytest.approx(da, abs=1e-13)
         assert air[11] == pytest.approx(db, abs=1e-13)
+
+
+def test_wrap_angle_is_exact_inside_and_reduces_by_whole_turns_outside():
+    """laws.context.wrap_angle (PPG/DI's bank error): the identity on (-pi, pi], elsewhere the
+    angle less the whole turns that bring it there, against a reference in exact rationals."""
+    from fractions import Fraction
+
+    from smigc.laws.context import wrap_angle
+
+    rng = np.random.default_rng(3)
+    inside = np.concatenate([rng.uniform(-math.pi, math.pi, 2000), [math.pi, np.nextafter(-math.pi, 0.0), 0.0, -0.0]])
+    for a in inside:
+        assert wrap_angle(a) == a
+    two_pi = Fraction(2.0 * math.pi)  # the turn the reduction subtracts, as a double
+    outside = np.concatenate([rng.uniform(-40.0, 40.0, 2000), [-math.pi, 3.0 * math.pi, -3.0 * math.pi, 7.0, -7.0]])
+    for a in outside:
+        w = wrap_angle(a)
+        assert -math.pi < w <= math.pi
+        turns = round((Fraction(a) - Fraction(w)) / two_pi)
+        assert abs(Fraction(a) - turns * two_pi - Fraction(w)) <= 8 * ULP * max(abs(a), 1.0)
+    assert math.isnan(wrap_angle(math.nan))

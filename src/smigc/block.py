@@ -366,8 +366,7 @@ def rk4_lanes(S, throttle, P, T, W, k):
 def _start_lane(B, lane, S, C, W, work, P, T, trig):
     """An engagement's step start into lane ``lane``: its first RK4 stage (the single run's code)
     and everything :func:`lane_stage` reads; ``B[B_DT + lane]`` = its step marks it integrating."""
-    work0 = 3 + kernels.AIR_SIZE
-    xd_truth = W[work0 + 5 * E.S_SIZE : work0 + 5 * E.S_SIZE + 13]
+    xd_truth = W[E.W_XD_TRUTH : E.W_XD_TRUTH + 13]
     throttle = C[E.C_THROTTLE]
     actuators = P[E.P_ACTUATORS] > 0.5
     air = W[3 : 3 + kernels.AIR_SIZE]

@@ -525,7 +525,7 @@ def _closest_approach(S, xd, truth, dt):
 
 
 @njit(cache=_CACHE, inline="always")
-def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0):
+def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0, memo):
     """The truth (for stops, metrics and RK4's first stage) and what the law observes.
 
     The truth is the flown aircraft (the model perturbed by P's scales) at the true state;
@@ -536,8 +536,13 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
     that the observation is compiled once. Returns a stop
     status or RUNNING. Both see the disturbance ``air``; the LOS and the target's velocity are
     taken relative to the steady air mass, the frame of the velocity axes (docs/air.md).
+    The target heading's cosine and sine come from ``memo`` (heading, cos, sin) when the
+    heading is the one last seen, and are left there for RK4's first target stage.
     """
     surfaces = S[S_SURF : S_SURF + 3]
+    heading = S[S_TGT + 3]
+    if heading != memo[0]:
+        memo[0], memo[1], memo[2] = heading, math.cos(heading), math.sin(heading)
     flown = (P[P_AERO_SCALE], P[P_CONTROL_SCALE], P[P_MASS_SCALE], P[P_INERTIA_SCALE])
     nominal = (1.0, 1.0, 1.0, 1.0)
     if noisy:
@@ -551,6 +556,8 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
             S[S_TGT:],
             vh,
             vv,
+            memo[1],
+            memo[2],
             P[P_XCG],
             T,
             xd_obs if sensed == 1 else xd_truth,
@@ -651,14 +658,17 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
     return _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, np.empty(SCRATCH_SIZE))
 
 
-W_CONST = 3 + kernels.AIR_SIZE + 5 * S_SIZE + 3 * 13 + 2 * OBS_SIZE
+W_WORK = 3 + kernels.AIR_SIZE
+W_XD_TRUTH = W_WORK + 5 * S_SIZE
+W_CONST = W_XD_TRUTH + 3 * 13 + 2 * OBS_SIZE
 W_MEMO = W_CONST + 4
 SCRATCH_SIZE = W_MEMO + 3
 """Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
-five stage vectors, the truth's and the observation's derivatives, the sensed state, the
-truth and the observation; from W_CONST what :func:`start_scratch` derives from P once per
-flight (the target's horizontal and vertical speeds, noisy sensors, model error), from W_MEMO
-the target heading's last cosine and sine (:func:`rk4_target_stages`)."""
+five stage vectors (from W_WORK), the truth's derivative (W_XD_TRUTH) and the observation's,
+the sensed state, the truth and the observation; from W_CONST what :func:`start_scratch`
+derives from P once per flight (the target's horizontal and vertical speeds, noisy sensors,
+model error), from W_MEMO the target heading last seen with its cosine and sine (the
+observation's and :func:`rk4_target_stages`': a straight target's are computed once)."""
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -675,10 +685,9 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
     n_steps, dt = int(P[P_N_STEPS]), P[P_DT]
     air_every, sample = int(P[P_AIR_STEPS]), int(P[P_SAMPLE_STEPS])
     actuators = P[P_ACTUATORS] > 0.5
-    o = 3 + kernels.AIR_SIZE
-    work = W[o : o + 5 * S_SIZE].reshape((5, S_SIZE))
+    work = W[W_WORK:W_XD_TRUTH].reshape((5, S_SIZE))
     surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
-    xd_truth = W[o + 5 * S_SIZE : o + 5 * S_SIZE + 13]
+    xd_truth = W[W_XD_TRUTH : W_XD_TRUTH + 13]
     # RK4's first stage reuses the truth's derivative of the flown aircraft at the step
     # start (the surfaces do not jump there when the actuators are on).
     first_stage = xd_truth if actuators else xd_truth[:0]
@@ -741,7 +750,7 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     perturbed = W[W_CONST + 3] != 0.0
     surf_cmd, air = W[0:3], W[3 : 3 + kernels.AIR_SIZE]
     cmd, diag = C[C_CMD : C_CMD + 3], C[C_DIAG : C_DIAG + DIAG_SIZE]
-    o = 3 + kernels.AIR_SIZE + 5 * S_SIZE
+    o = W_XD_TRUTH
     xd_truth, xd_obs, x_meas = W[o : o + 13], W[o + 13 : o + 26], W[o + 26 : o + 39]
     o += 39
     truth = W[o : o + OBS_SIZE]
@@ -756,7 +765,10 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
         if air_on and air_now:
             air_fn(AP, AS, k // int(P[P_AIR_STEPS]), t, S[11], S[0], C[C_DISTANCE], air)
             kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
-        status = _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig)
+        memo = W[W_MEMO : W_MEMO + 3]
+        status = _observe(
+            S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig, memo
+        )
     seen = _delayed(C, obs, k, latency)
     if status == STATUS_RUNNING and law_now:
         status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)

@@ -56,6 +56,8 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
         target,
         vh,
         vv,
+        math.cos(target[3]),
+        math.sin(target[3]),
         xcg,
         T,
         xd,
@@ -72,12 +74,32 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
 
 @njit(cache=_CACHE, inline="always")
 def observe_pair_into(
-    x, surfaces, throttle, target, target_vh, target_vv, xcg, T, xd, obs, scales, air, xd2, obs2, scales2, pair, trig
+    x,
+    surfaces,
+    throttle,
+    target,
+    target_vh,
+    target_vv,
+    cos_heading,
+    sin_heading,
+    xcg,
+    T,
+    xd,
+    obs,
+    scales,
+    air,
+    xd2,
+    obs2,
+    scales2,
+    pair,
+    trig,
 ):
     """:func:`observe_into` for the aircraft of ``scales`` into ``xd``, ``obs`` and, when
     ``pair``, also for the aircraft of ``scales2`` at the same state into ``xd2``, ``obs2``.
     The target's speed comes as its horizontal and vertical components ``target_vh`` =
-    V cos(gamma), ``target_vv`` = V sin(gamma) (ft/s), constant over a run.
+    V cos(gamma), ``target_vv`` = V sin(gamma) (ft/s), constant over a run, and
+    ``cos_heading``, ``sin_heading`` are the cosine and sine of the target's heading
+    ``target[3]`` (the engine keeps them across steps: a straight target's never change).
 
     The two observations differ only where the scales enter (the state derivative, its
     wind-axis rates, the forces and the load factor), so the second costs one evaluation of
@@ -129,8 +151,8 @@ def observe_pair_into(
     dd = -(target[2] - x[11])
     rng = math.sqrt(dn * dn + de * de + dd * dd)
     xr, yr, zr = to_velocity_axes(cg, sg, cl, sl, dn, de, dd)
-    vtn = target_vh * math.cos(target[3]) - air[0]
-    vte = target_vh * math.sin(target[3]) - air[1]
+    vtn = target_vh * cos_heading - air[0]
+    vte = target_vh * sin_heading - air[1]
     vtd = -target_vv - air[2]
     obs[OBS.wind_n_fps] = air[0]
     obs[OBS.wind_e_fps] = air[1]
@@ -247,8 +269,17 @@ def matmul3(A, B, out):
 
 @njit(cache=_CACHE, inline="always")
 def wrap_angle(a):
-    """Angle wrapped to (-pi, pi]."""
-    return math.atan2(math.sin(a), math.cos(a))
+    """Angle ``a`` (rad) wrapped to (-pi, pi]: ``a`` itself when it is in that range (no
+    trigonometry: exact, where atan2(sin a, cos a) is within an ulp or two), otherwise less
+    the nearest multiple of 2 pi."""
+    if -math.pi < a <= math.pi:
+        return a
+    w = a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
+    if w <= -math.pi:
+        w += 2.0 * math.pi
+    elif w > math.pi:
+        w -= 2.0 * math.pi
+    return w
 
 
 @njit(cache=_CACHE)

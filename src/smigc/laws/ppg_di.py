@@ -56,15 +56,24 @@ evaluation fewer than iterating until the step itself is round-off."""
 
 @njit(cache=_CACHE)
 def alpha_for_normal_force(obs, fn_req, alpha_lo, alpha_hi, T):
-    """alpha solving qbar S C_L(alpha) + F_T sin(alpha) = fn_req (Newton on the tables), within limits."""
+    """alpha solving qbar S C_L(alpha) + F_T sin(alpha) = fn_req (Newton on the tables), within limits.
+
+    Newton starts from the observed alpha (clipped to the limits). There, unless clipped, the
+    observation already holds cos, sin and the lift-curve slope at that alpha (the same
+    functions of the same arguments, so the same bits): the first iterate costs one C_L."""
     qs = obs[OBS.qbar_area_lbf]
     ft = obs[OBS.thrust_lbf]
     vt, beta, q, el = obs[OBS.speed_fps], obs[OBS.beta_rad], obs[OBS.q_rps], obs[OBS.elevator_deg]
     a = min(max(obs[OBS.alpha_rad], alpha_lo), alpha_hi)
-    for _ in range(8):
-        ca, sa = math.cos(a), math.sin(a)
+    for i in range(8):
+        if i == 0 and a == obs[OBS.alpha_rad]:
+            ca, sa = obs[OBS.cos_alpha], obs[OBS.sin_alpha]
+            slope = obs[OBS.lift_slope_per_rad]
+        else:
+            ca, sa = math.cos(a), math.sin(a)
+            slope = kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa)
         f = qs * kernels.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
-        df = qs * kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa) + ft * ca
+        df = qs * slope + ft * ca
         if not df > 1e-9:
             break
         step = f / df
