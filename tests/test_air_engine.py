@@ -217,3 +217,32 @@ def test_each_campaign_member_flies_its_own_turbulence_unless_the_seed_is_disper
     assert sample_member(base, spec, 9, 2)[1].turbulence.seed == sample_member(base, spec, 9, 2)[1].turbulence.seed
     fixed = parse_dispersions({"turbulence.seed": {"choice": [11]}})
     assert {sample_member(base, fixed, 9, i)[1].turbulence.seed for i in range(3)} == {11}
+
+
+def test_a_batch_in_real_air_flies_each_member_as_its_single_run():
+    """Enough members that the lane engine takes its vector paths (its RK4 stages, the next step
+    start's sines and cosines, and the observation's plant evaluation, which it hands on only
+    to steps without an air-block update): each member's history equals its single run's, bit
+    for bit, in steady wind, in turbulence updated every 1, 2 and 3 steps (both models), and in
+    turbulence with model error and sensor noise."""
+    short = {"duration_s": 8.0}
+    turb = {"intensity": "moderate"}
+    members = [
+        scenario(simulation=short, wind={"speed_mps": 9.0, "from_deg": 200.0}),
+        scenario(simulation=short, turbulence={**turb, "model": "dryden", "seed": 1}),
+        scenario(simulation=short, turbulence={**turb, "model": "von-karman", "seed": 2, "update_every_steps": 3}),
+        scenario(simulation=short, turbulence={**turb, "model": "dryden", "seed": 3, "update_every_steps": 1}),
+        scenario(
+            simulation=short,
+            turbulence={**turb, "model": "dryden", "seed": 4},
+            model={"aero_scale": 1.04, "control_scale": 0.95},
+            sensors={"seed": 5, "attitude_deg": 0.1, "rates_dps": 0.2},
+        ),
+        scenario(simulation=short, turbulence={**turb, "model": "von-karman", "seed": 6}, model={"aero_scale": 0.97}),
+    ]
+    many = batch.run(members, histories=True)
+    for i, member in enumerate(members):
+        single = smigc.simulate(member)
+        assert set(many.histories[i]) == set(single.channels)
+        for name, values in single.channels.items():
+            np.testing.assert_array_equal(many.histories[i][name], values, err_msg=f"member {i}: {name}")

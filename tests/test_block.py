@@ -18,6 +18,7 @@ from smigc import block
 from smigc import engine as E
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
+from smigc.laws import context
 from smigc.scenario import load_scenario
 from smigc.sim import pack
 
@@ -126,6 +127,93 @@ def test_the_lane_stage_is_vectorised():
     packed = sum(asm.count(op) for op in ("vmulpd", "vaddpd", "vsubpd", "vdivpd"))
     scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd", "vdivsd"))
     assert packed > 200, (packed, scalar)
+    assert packed > 5 * scalar, (packed, scalar)
+    for fn in ("sin", "cos", "pow", "atan"):
+        assert f"call{fn}" not in asm.replace("\t", "").replace(" ", ""), fn
+
+
+def test_the_lanes_sines_and_cosines_are_the_scalar_codes_and_vectorised():
+    """block.lane_trig gives, lane for lane, the bits of kernels.state_trig (which the single
+    run computes at every step start), and compiles to packed arithmetic without libm."""
+    rng = np.random.default_rng(11)
+    L = block.LANES
+    for _ in range(50):
+        S = rng.uniform(-4.0, 4.0, (L, E.S_SIZE))
+        S[:, 5] = rng.uniform(-30.0, 30.0, L)  # a heading that has wound up
+        S[:, 11] = rng.uniform(0.0, 40000.0, L)
+        ANG = np.ascontiguousarray(S[:, 1:6].T).ravel()
+        TRIG = np.zeros(10 * L)
+        block.lane_trig(ANG, TRIG)
+        for c in range(L):
+            want = kernels.state_trig(S[c])
+            assert tuple(TRIG[c::L]) == want[:10]
+    fresh = njit(fastmath=kernels._FASTMATH, error_model="numpy", _nrt=False, pipeline_class=block.NoAliasCompiler)(
+        block.lane_trig.py_func
+    )
+    fresh(np.zeros(5 * L), np.zeros(10 * L))
+    asm = next(iter(fresh.inspect_asm().values()))
+    packed = sum(asm.count(op) for op in ("vmulpd", "vaddpd", "vsubpd"))
+    scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd"))
+    assert packed > 50, (packed, scalar)
+    assert packed > 5 * scalar, (packed, scalar)
+    for fn in ("sin", "cos", "floor"):
+        assert f"call{fn}" not in asm.replace("\t", "").replace(" ", ""), fn
+
+
+@njit(cache=True)
+def _observe_plant_scalar(S, throttle, P, T, air, pair):
+    """The single run's plant evaluation of an observation (engine._observe's truth pass)."""
+    flown = (P[E.P_AERO_SCALE], P[E.P_CONTROL_SCALE], P[E.P_MASS_SCALE], P[E.P_INERTIA_SCALE])
+    trig = kernels.state_trig(S)
+    return context.observe_plant(
+        S[:13], throttle, S[E.S_SURF : E.S_SURF + 3], P[E.P_XCG], T, air, trig, flown, (1.0, 1.0, 1.0, 1.0), pair
+    )
+
+
+def _field_major(rows):
+    return np.ascontiguousarray(np.asarray(rows, dtype=float).T).ravel()
+
+
+def test_the_lanes_plant_evaluation_is_the_observations_bit_for_bit():
+    """block.lane_plant, the truth's plant evaluation of the next observation for eight
+    integrated chasers, equals the scalar observe_plant the single run's observation makes,
+    lane for lane and bit for bit: both derivatives (flown and nominal) and the plant values,
+    with model error, gusts and wind, and actuators on and off."""
+    L = block.LANES
+    S, throttle, P, W = _lanes(L, seed=17)
+    air = W[:, 3 : 3 + kernels.AIR_SIZE]
+    trig = np.array([kernels.state_trig(S[j]) for j in range(L)])
+    PP = np.stack(
+        [P[:, E.P_XCG], P[:, E.P_AERO_SCALE], P[:, E.P_CONTROL_SCALE], P[:, E.P_MASS_SCALE], P[:, E.P_INERTIA_SCALE],
+         P[:, E.P_ACTUATORS]], axis=1,
+    )  # fmt: skip
+    PO = np.zeros((26 + context.PLANT_SIZE) * L)
+    block.lane_plant(
+        _field_major(S[:, : block.NS]), _field_major(trig), throttle.copy(), _field_major(PP), _field_major(air), T, PO
+    )
+    got = PO.reshape(-1, L)
+    for c in range(L):
+        d, d2, plant = _observe_plant_scalar(S[c], throttle[c], P[c], T, air[c].copy(), True)
+        assert tuple(got[:13, c]) == d
+        assert tuple(got[13:26, c]) == d2
+        assert tuple(got[26:, c]) == plant
+        if P[c, E.P_AERO_SCALE] != 1.0:
+            assert d != d2
+        single, _, _ = _observe_plant_scalar(S[c], throttle[c], P[c], T, air[c].copy(), False)
+        assert single == d
+
+
+def test_the_lanes_plant_evaluation_is_vectorised():
+    L = block.LANES
+    fresh = njit(fastmath=kernels._FASTMATH, error_model="numpy", _nrt=False, pipeline_class=block.NoAliasCompiler)(
+        block.lane_plant.py_func
+    )
+    v = lambda n: np.zeros(n * L)  # noqa: E731
+    fresh(v(block.NS), v(11), v(1), v(6), v(kernels.AIR_SIZE), T, v(26 + context.PLANT_SIZE))
+    asm = next(iter(fresh.inspect_asm().values()))
+    packed = sum(asm.count(op) for op in ("vmulpd", "vaddpd", "vsubpd", "vdivpd"))
+    scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd", "vdivsd"))
+    assert packed > 150, (packed, scalar)
     assert packed > 5 * scalar, (packed, scalar)
     for fn in ("sin", "cos", "pow", "atan"):
         assert f"call{fn}" not in asm.replace("\t", "").replace(" ", ""), fn

@@ -232,3 +232,37 @@ def test_wrap_angle_is_exact_inside_and_reduces_by_whole_turns_outside():
         turns = round((Fraction(a) - Fraction(w)) / two_pi)
         assert abs(Fraction(a) - turns * two_pi - Fraction(w)) <= 8 * ULP * max(abs(a), 1.0)
     assert math.isnan(wrap_angle(math.nan))
+
+
+@njit(cache=False)
+def _sincos_many(x, s, c):
+    for i in range(x.shape[0]):
+        s[i], c[i] = kernels.sincos(x[i])
+
+
+def test_sincos_is_within_one_ulp_of_libm_everywhere_the_states_go():
+    """kernels.sincos (the state's sines and cosines, in arithmetic that vectorises) against
+    libm: within one ulp of libm's (itself within half an ulp) over angles out to 8e5 rad, at
+    and around the multiples of pi/2 where the reduction cancels, and exact at 0."""
+    rng = np.random.default_rng(5)
+    x = np.concatenate(
+        [
+            rng.uniform(-4.0, 4.0, 200_000),
+            rng.uniform(-100.0, 100.0, 50_000),
+            rng.uniform(-8e5, 8e5, 20_000),
+            np.arange(-400, 401) * (math.pi / 2),
+            np.arange(-400, 401) * (math.pi / 2) + rng.uniform(-1e-7, 1e-7, 801),
+            np.geomspace(1e-300, 1e-3, 500),
+            -np.geomspace(1e-300, 1e-3, 500),
+        ]
+    )
+    s, c = np.empty_like(x), np.empty_like(x)
+    _sincos_many(x, s, c)
+    for got, want in ((s, np.sin(x)), (c, np.cos(x))):
+        ulps = np.abs(got - want) / np.spacing(np.abs(want))
+        assert ulps.max() <= 1.0, (x[np.argmax(ulps)], ulps.max())
+        assert np.mean(got != want) < 0.06
+    assert kernels.sincos(0.0) == (0.0, 1.0)
+    tiny = np.abs(x) < 1e-9  # where sin x rounds to x and cos x to 1
+    assert tiny.sum() > 500
+    assert np.all(s[tiny] == x[tiny]) and np.all(c[tiny] == 1.0)

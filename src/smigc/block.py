@@ -35,6 +35,7 @@ from numba.core.compiler import Compiler
 from smigc import engine as E
 from smigc.f16 import kernels
 from smigc.f16.actuators import BANDWIDTH_RPS, actuator_rate
+from smigc.laws.context import PLANT_SIZE, observe_plant
 from smigc.laws.interface import LAW_FUNCTION, TABLES_TYPE
 
 _CACHE = True
@@ -60,13 +61,25 @@ NS = E.S_TGT
     B_H,
     B_DT,
     B_FLAG,
+    B_ANG,
+    B_NTRIG,
+    B_NEXT,
+    B_SN,
+    B_PO,
     B_END,
-) = (int(o) for o in np.cumsum([0, NS, NS, NS, NS, NS, 11, 4, 6, kernels.AIR_SIZE, 1, 1, 1]) * LANES)
+) = (
+    int(o)
+    for o in np.cumsum([0, NS, NS, NS, NS, NS, 11, 4, 6, kernels.AIR_SIZE, 1, 1, 1, 5, 11, 1, NS, 26 + PLANT_SIZE])
+    * LANES
+)
 """Offsets into the block scratch, field-major (field f of a lane at offset + f * LANES + lane):
 the chaser at the step start, its four stage derivatives, the step start's sines, cosines and
 density factor, (throttle, surface commands), (x_cg, the four model-error scales, actuators on),
 the disturbance, the stage's step h, the lane's time step (0 when the slot does not integrate
-this step) and the lanes a series left out of range."""
+this step), the lanes a series left out of range; then the integrated state's five angles,
+their sines and cosines (:func:`lane_trig`) and density factor, whether they are the slot's
+next step start, the integrated chaser and the truth's plant evaluation there
+(:func:`lane_plant`: two derivatives and the PLANT_SIZE values)."""
 BLOCK_SCRATCH_SIZE = B_END
 _INPUT_FIELDS = (B_H - B_TRIG) // LANES
 """Fields per lane from B_TRIG to B_H (sines and cosines, commands, parameters, disturbance)."""
@@ -152,6 +165,97 @@ def lane_stage(S0, KP, H, TRIG, U, PP, AIR, T, KO, FLAG):
         KO[15 * L + c] = r2 if on else 0.0
 
 
+@njit(
+    cache=_CACHE,
+    fastmath=kernels._FASTMATH,
+    error_model="numpy",
+    _nrt=False,
+    pipeline_class=NoAliasCompiler,
+)
+def lane_trig(ANG, TRIG):
+    """The sines and cosines of :func:`smigc.f16.kernels.state_trig` (its first ten values)
+    for the LANES states whose angles (alpha, beta, phi, theta, psi) are in ``ANG``, into
+    ``TRIG``; both field-major. :func:`smigc.f16.kernels.sincos` is plain arithmetic, so the
+    loop vectorises and each lane has the scalar code's bits."""
+    L = LANES
+    for c in range(L):
+        t = kernels.state_trig_angles(ANG[c], ANG[L + c], ANG[2 * L + c], ANG[3 * L + c], ANG[4 * L + c], 0.0)
+        TRIG[c], TRIG[L + c], TRIG[2 * L + c], TRIG[3 * L + c], TRIG[4 * L + c] = t[0], t[1], t[2], t[3], t[4]
+        TRIG[5 * L + c], TRIG[6 * L + c], TRIG[7 * L + c] = t[5], t[6], t[7]
+        TRIG[8 * L + c], TRIG[9 * L + c] = t[8], t[9]
+
+
+@njit(
+    cache=_CACHE,
+    fastmath=kernels._FASTMATH,
+    error_model="numpy",
+    _nrt=False,
+    pipeline_class=NoAliasCompiler,
+)
+def lane_plant(SN, TRIG, U, PP, AIR, T, PO):
+    """The truth's plant evaluation of the next observation (:func:`smigc.laws.context.observe_plant`,
+    the flown and the nominal aircraft) for the LANES integrated chasers ``SN`` (16 fields),
+    with their sines, cosines and density factor ``TRIG`` (11), throttle ``U[0]``, parameters
+    ``PP`` and disturbance ``AIR`` (as :func:`lane_stage` takes them), into ``PO``: the two
+    derivatives (13 fields each), then the PLANT_SIZE values. Field-major; vectorises as the
+    stage does, and gives the scalar code's bits."""
+    L = LANES
+    for c in range(L):
+        x = (
+            SN[c], SN[L + c], SN[2 * L + c], SN[3 * L + c], SN[4 * L + c], SN[5 * L + c], SN[6 * L + c],
+            SN[7 * L + c], SN[8 * L + c], SN[9 * L + c], SN[10 * L + c], SN[11 * L + c], SN[12 * L + c],
+        )  # fmt: skip
+        surfaces = (SN[13 * L + c], SN[14 * L + c], SN[15 * L + c])
+        trig = (
+            TRIG[0 * L + c], TRIG[1 * L + c], TRIG[2 * L + c], TRIG[3 * L + c], TRIG[4 * L + c], TRIG[5 * L + c],
+            TRIG[6 * L + c], TRIG[7 * L + c], TRIG[8 * L + c], TRIG[9 * L + c], TRIG[10 * L + c],
+        )  # fmt: skip
+        air = (
+            AIR[0 * L + c], AIR[1 * L + c], AIR[2 * L + c], AIR[3 * L + c], AIR[4 * L + c], AIR[5 * L + c],
+            AIR[6 * L + c], AIR[7 * L + c], AIR[8 * L + c], AIR[9 * L + c], AIR[10 * L + c], AIR[11 * L + c],
+        )  # fmt: skip
+        flown = (PP[1 * L + c], PP[2 * L + c], PP[3 * L + c], PP[4 * L + c])
+        d, d2, v = observe_plant(x, U[c], surfaces, PP[c], T, air, trig, flown, (1.0, 1.0, 1.0, 1.0), True)
+        PO[c], PO[L + c], PO[2 * L + c], PO[3 * L + c], PO[4 * L + c] = d[0], d[1], d[2], d[3], d[4]
+        PO[5 * L + c], PO[6 * L + c], PO[7 * L + c], PO[8 * L + c] = d[5], d[6], d[7], d[8]
+        PO[9 * L + c], PO[10 * L + c], PO[11 * L + c], PO[12 * L + c] = d[9], d[10], d[11], d[12]
+        PO[13 * L + c], PO[14 * L + c], PO[15 * L + c], PO[16 * L + c] = d2[0], d2[1], d2[2], d2[3]
+        PO[17 * L + c], PO[18 * L + c], PO[19 * L + c], PO[20 * L + c] = d2[4], d2[5], d2[6], d2[7]
+        PO[21 * L + c], PO[22 * L + c], PO[23 * L + c], PO[24 * L + c] = d2[8], d2[9], d2[10], d2[11]
+        PO[25 * L + c] = d2[12]
+        PO[26 * L + c], PO[27 * L + c], PO[28 * L + c], PO[29 * L + c], PO[30 * L + c] = v[0], v[1], v[2], v[3], v[4]
+        PO[31 * L + c], PO[32 * L + c], PO[33 * L + c], PO[34 * L + c], PO[35 * L + c] = v[5], v[6], v[7], v[8], v[9]
+
+
+@njit(cache=_CACHE, inline="always")
+def _give_plant(B, lane, W):
+    """Lane ``lane``'s :func:`lane_plant` results into its slot's scratch for the next
+    observation (:func:`smigc.engine.step_front` uses them unless the air block runs first)."""
+    L = LANES
+    for f in range(13):
+        W[E.W_XD_TRUTH + f] = B[B_PO + f * L + lane]
+    if W[E.W_CONST + 3] != 0.0 and W[E.W_CONST + 2] == 0.0:  # model error without noise: a pair
+        for f in range(13):
+            W[E.W_XD_TRUTH + 13 + f] = B[B_PO + (13 + f) * L + lane]
+    for f in range(PLANT_SIZE):
+        W[E.W_PLANT + f] = B[B_PO + (26 + f) * L + lane]
+    W[E.W_GIVEN] = 1.0
+
+
+@njit(cache=_CACHE, inline="always")
+def _step_trig(B, lane, S):
+    """``kernels.state_trig(S)`` for the slot of ``lane``: the lanes' when its last step was
+    integrated in the block, else computed here; the same bits either way."""
+    if B[B_NEXT + lane] == 0.0:
+        return kernels.state_trig(S)
+    L = LANES
+    n = B_NTRIG + lane
+    return (
+        B[n], B[n + L], B[n + 2 * L], B[n + 3 * L], B[n + 4 * L], B[n + 5 * L], B[n + 6 * L], B[n + 7 * L],
+        B[n + 8 * L], B[n + 9 * L], B[n + 10 * L],
+    )  # fmt: skip
+
+
 @njit(cache=_CACHE, inline="always")
 def _load_lane(B, lane, S, W, work0, P, throttle, trig):
     """Lane ``lane`` of the block scratch from an engagement at its step start: state ``S``, its
@@ -222,6 +326,12 @@ def _finish_lane(B, lane, S, W, work, P, t, dt):
         S[i] += E.rk4_increment(dt, k1[i], k2[i], k3[i], k4[i])
     if P[E.P_ACTUATORS] > 0.5:
         E.clip_surfaces(S)
+    for f in range(5):
+        B[B_ANG + f * L + lane] = S[1 + f]
+    B[B_NTRIG + 10 * L + lane] = kernels.density_factor(S[11])
+    for f in range(NS):
+        B[B_SN + f * L + lane] = S[f]
+    B[B_NEXT + lane] = 1.0
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -249,6 +359,7 @@ def _fly_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist, W, W
                 j = queue[taken]
                 taken += 1
                 slot[L + lane] = 0
+                B[B_NEXT + lane] = 0.0
                 E.start_scratch(W[lane], P[j])
             slot[lane] = j
             B[B_DT + lane] = 0.0
@@ -256,9 +367,11 @@ def _fly_lanes(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, k1, hist, W, W
                 continue
             k = slot[L + lane]
             Pj = P[j]
-            status, trig = E.step_front(
+            trig = _step_trig(B, lane, S[j])
+            B[B_NEXT + lane] = 0.0
+            status = E.step_front(
                 law, air_fn, S[j], C[j], Pj, T, LP[j], LS[j], AP[j], AS[j], M[j], k, hist[j], W[lane],
-                k % int(Pj[E.P_AIR_STEPS]) == 0, k % int(Pj[E.P_SAMPLE_STEPS]) == 0,
+                k % int(Pj[E.P_AIR_STEPS]) == 0, k % int(Pj[E.P_SAMPLE_STEPS]) == 0, trig,
             )  # fmt: skip
             if status != E.STATUS_RUNNING:
                 slot[lane] = -1
@@ -299,7 +412,7 @@ def _integrate(B, slot, busy, S, W, WK, P, T):
                     B[B_H + lane] = dt if stage == 3 else 0.5 * dt
                     j = slot[lane]
                     _redo_stage_scalar(B, lane, stage, S[j], W[lane], WK[lane], P[j], T)
-        _finish_lanes(B, slot, S, W, WK, P)
+        _finish_lanes(B, slot, S, W, WK, P, T, False)
         return redone
     for lane in range(L):
         if B[B_DT + lane] == 0.0:
@@ -325,19 +438,36 @@ def _integrate(B, slot, busy, S, W, WK, P, T):
                 j = slot[lane]
                 _redo_stage_scalar(B, lane, stage, S[j], W[lane], WK[lane], P[j], T)
                 redone += 1
-    _finish_lanes(B, slot, S, W, WK, P)
+    _finish_lanes(B, slot, S, W, WK, P, T, True)
     return redone
 
 
 @njit(cache=_CACHE, inline="always")
-def _finish_lanes(B, slot, S, W, WK, P):
-    """:func:`_finish_lane` for every lane loaded this step."""
+def _finish_lanes(B, slot, S, W, WK, P, T, vector):
+    """:func:`_finish_lane` for every lane loaded this step, then for their next step start the
+    sines and cosines of their new states (:func:`lane_trig`, all lanes at once) and, with
+    ``vector``, the truth's plant evaluation there (:func:`lane_plant`)."""
     L = LANES
     for lane in range(L):
         if B[B_DT + lane] != 0.0:
             j = slot[lane]
             dt = B[B_DT + lane]
             _finish_lane(B, lane, S[j], W[lane], WK[lane], P[j], (slot[L + lane] - 1) * dt, dt)
+    lane_trig(B[B_ANG : B_ANG + 5 * L], B[B_NTRIG : B_NTRIG + 10 * L])
+    if vector:
+        src = 0
+        while B[B_DT + src] == 0.0:
+            src += 1
+        for lane in range(L):
+            if B[B_DT + lane] == 0.0:  # an idle lane evaluates a copy of a busy one (finite inputs)
+                for f in range(NS):
+                    B[B_SN + f * L + lane] = B[B_SN + f * L + src]
+                for f in range(11):
+                    B[B_NTRIG + f * L + lane] = B[B_NTRIG + f * L + src]
+        lane_plant(B[B_SN:B_PO], B[B_NTRIG:B_NEXT], B[B_U : B_U + L], B[B_PP:B_AIR], B[B_AIR:B_H], T, B[B_PO:B_END])
+        for lane in range(L):
+            if B[B_DT + lane] != 0.0:
+                _give_plant(B, lane, W[lane])
 
 
 @njit(cache=_CACHE)

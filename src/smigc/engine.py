@@ -32,7 +32,7 @@ from smigc import status as st
 from smigc.air.kernels import AIR_OUT_SIZE
 from smigc.f16 import kernels
 from smigc.f16.actuators import BANDWIDTH_RPS, POSITION_LIMIT_DEG, RATE_LIMIT_DPS, actuator_rate, clip
-from smigc.laws.context import observe_pair_into
+from smigc.laws.context import PLANT_SIZE, observe_from_plant, observe_plant, write_derivative
 from smigc.laws.interface import DIAG_SIZE, LAW_FUNCTION, TABLES_TYPE
 from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.laws.range_keeper import range_keeper_throttle
@@ -525,7 +525,9 @@ def _closest_approach(S, xd, truth, dt):
 
 
 @njit(cache=_CACHE, inline="always")
-def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0, memo):
+def _observe(
+    S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0, memo, given, R
+):
     """The truth (for stops, metrics and RK4's first stage) and what the law observes.
 
     The truth is the flown aircraft (the model perturbed by P's scales) at the true state;
@@ -537,7 +539,10 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
     status or RUNNING. Both see the disturbance ``air``; the LOS and the target's velocity are
     taken relative to the steady air mass, the frame of the velocity axes (docs/air.md).
     The target heading's cosine and sine come from ``memo`` (heading, cos, sin) when the
-    heading is the one last seen, and are left there for RK4's first target stage.
+    heading is the one last seen, and are left there for RK4's first target stage. With
+    ``given``, the truth's plant evaluation (:func:`smigc.laws.context.observe_plant`) is
+    already in ``xd_truth``, in ``xd_obs`` when the pass is a pair, and in ``R`` (the lane-block
+    engine evaluates it for eight engagements at once at the end of their last step).
     """
     surfaces = S[S_SURF : S_SURF + 3]
     heading = S[S_TGT + 3]
@@ -549,27 +554,21 @@ def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, pert
         sensors.measure(S, P[P_SENSORS:], k, x_meas)
     pair = perturbed and not noisy
     for sensed in range(2 if noisy else 1):
-        observe_pair_into(
-            x_meas if sensed == 1 else S[:13],
-            surfaces,
-            C[C_THROTTLE],
-            S[S_TGT:],
-            vh,
-            vv,
-            memo[1],
-            memo[2],
-            P[P_XCG],
-            T,
-            xd_obs if sensed == 1 else xd_truth,
-            obs if sensed == 1 else truth,
-            nominal if sensed == 1 else flown,
-            air,
-            xd_obs,
-            obs,
-            nominal,
-            pair,
-            kernels.state_trig(x_meas) if sensed == 1 else trig0,
-        )
+        x = x_meas if sensed == 1 else S[:13]
+        xd = xd_obs if sensed == 1 else xd_truth
+        scales = nominal if sensed == 1 else flown
+        trig = kernels.state_trig(x_meas) if sensed == 1 else trig0
+        if sensed == 0 and given:
+            plant = (R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8], R[9])
+        else:
+            d, d2, plant = observe_plant(x, C[C_THROTTLE], surfaces, P[P_XCG], T, air, trig, scales, nominal, pair)
+            write_derivative(xd, d)
+            if pair:
+                write_derivative(xd_obs, d2)
+        observe_from_plant(
+            x, surfaces, S[S_TGT:], vh, vv, memo[1], memo[2], P[P_XCG], T, xd, obs if sensed == 1 else truth,
+            scales, air, xd_obs, obs, nominal, pair, trig, plant,
+        )  # fmt: skip
     obs[OBS.time_s] = t
     obs[OBS.step_s] = P[P_DT] * P[P_SAMPLE_STEPS]
     obs[OBS.throttle] = C[C_THROTTLE]
@@ -662,13 +661,17 @@ W_WORK = 3 + kernels.AIR_SIZE
 W_XD_TRUTH = W_WORK + 5 * S_SIZE
 W_CONST = W_XD_TRUTH + 3 * 13 + 2 * OBS_SIZE
 W_MEMO = W_CONST + 4
-SCRATCH_SIZE = W_MEMO + 3
+W_PLANT = W_MEMO + 3
+W_GIVEN = W_PLANT + PLANT_SIZE
+SCRATCH_SIZE = W_GIVEN + 1
 """Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
 five stage vectors (from W_WORK), the truth's derivative (W_XD_TRUTH) and the observation's,
 the sensed state, the truth and the observation; from W_CONST what :func:`start_scratch`
 derives from P once per flight (the target's horizontal and vertical speeds, noisy sensors,
 model error), from W_MEMO the target heading last seen with its cosine and sine (the
-observation's and :func:`rk4_target_stages`': a straight target's are computed once)."""
+observation's and :func:`rk4_target_stages`': a straight target's are computed once); from
+W_PLANT the truth's plant values for the next observation and at W_GIVEN whether they (and
+the derivatives at W_XD_TRUTH) are there (set by the lane-block engine only)."""
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -697,8 +700,9 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
     air_phase, sample_phase = k0 % air_every, k0 % sample
     k_end = min(k1, n_steps + 1)
     for k in range(k0, k_end):
-        status, trig = step_front(
-            law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_phase == 0, sample_phase == 0
+        trig = kernels.state_trig(S)  # the observation's, RK4's and the gust angles'
+        status = step_front(
+            law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_phase == 0, sample_phase == 0, trig
         )
         if status != STATUS_RUNNING:
             return status
@@ -724,22 +728,25 @@ def start_scratch(W, P):
 
 @njit(cache=_CACHE, inline="always")
 def scratch_constants(W, P):
-    """The part of :func:`start_scratch` that reads ``P``: W_CONST and W_MEMO."""
+    """The part of :func:`start_scratch` that reads ``P`` (W_CONST), and no target heading or
+    plant values held (W_MEMO, W_GIVEN)."""
     W[W_CONST], W[W_CONST + 1] = _target_speeds(P)
     W[W_CONST + 2] = 1.0 if sensors.has_noise(P[P_SENSORS:]) else 0.0
     perturbed = not (P[P_AERO_SCALE] == P[P_CONTROL_SCALE] == P[P_MASS_SCALE] == P[P_INERTIA_SCALE] == 1.0)
     W[W_CONST + 3] = 1.0 if perturbed else 0.0
     W[W_MEMO] = math.nan
+    W[W_GIVEN] = 0.0
 
 
 @njit(cache=_CACHE, inline="always")
-def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, law_now):
+def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, law_now, trig):
     """Everything of step ``k`` before the integration, for one engagement: the stop checks,
     the disturbance block (when ``air_now``), the observation, the law and range keeper
     (when ``law_now``), the clipped commands into ``W[0:3]``, the metrics and the history row.
+    ``trig`` is ``kernels.state_trig(S)`` (the lane-block engine computes it for eight
+    engagements at once, with the same bits).
 
-    Returns (status, the state's sines, cosines and density factor for the integration). A
-    status other than RUNNING has been recorded in ``M`` and ends the flight. Shared by the
+    Returns the status: one other than RUNNING has been recorded in ``M`` and ends the flight. Shared by the
     single-engagement loop (:func:`_fly`) and the lane-block loop (:mod:`smigc.block`), so
     that both fly the same code; ``W`` is the engagement's scratch (:data:`SCRATCH_SIZE`).
     """
@@ -760,15 +767,17 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     t = k * dt
     status = _state_status(S, P)
     observed = status == STATUS_RUNNING
-    trig = kernels.state_trig(S)  # the observation's, RK4's and the gust angles'
     if observed:
         if air_on and air_now:
             air_fn(AP, AS, k // int(P[P_AIR_STEPS]), t, S[11], S[0], C[C_DISTANCE], air)
             kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
         memo = W[W_MEMO : W_MEMO + 3]
+        given = W[W_GIVEN] != 0.0 and not (air_on and air_now)
         status = _observe(
-            S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig, memo
-        )
+            S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig, memo,
+            given, W[W_PLANT : W_PLANT + PLANT_SIZE],
+        )  # fmt: skip
+    W[W_GIVEN] = 0.0
     seen = _delayed(C, obs, k, latency)
     if status == STATUS_RUNNING and law_now:
         status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)
@@ -780,7 +789,7 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
         M[M_STOP_TIME] = t
         if observed:
             M[M_STOP_LOS] = truth[OBS.los_error_rad]
-        return status, trig
+        return status
     throttle = C[C_THROTTLE]
     surf_cmd[0] = clip(cmd[1], -POSITION_LIMITS[0], POSITION_LIMITS[0])
     surf_cmd[1] = clip(cmd[0], -POSITION_LIMITS[1], POSITION_LIMITS[1])
@@ -793,7 +802,7 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
         _record(hist[k], t, S, truth, xd_truth, surf_cmd, throttle, diag, air)
     if k < n_steps:
         C[C_DISTANCE] += S[0] * dt
-    return STATUS_RUNNING, trig
+    return STATUS_RUNNING
 
 
 @njit(cache=_CACHE, inline="always")

@@ -352,24 +352,77 @@ def xdot_scaled_trig(
     return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
 
 
+_INV_PIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e00
+_PIO2_1T = 6.07710050650619224932e-11
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_2T = 2.02226624879595063154e-21
+"""2/pi, and pi/2 in 33-bit parts (pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T to 118 bits) for
+:func:`sincos`'s reduction: n times a part is exact for |n| < 2^20."""
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+"""The minimax polynomials of sin and cos on [-pi/4, pi/4] (fdlibm, Sun Microsystems 1993),
+error below 2^-58 of the result."""
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def sincos(x):
+    """(sin x, cos x) in plain arithmetic: within 1 ulp (libm's are within 0.5; 3 % of the
+    results differ from glibc's, by one ulp), for |x| up to 2^19 pi/2 (8e5 rad).
+
+    Written so that a loop over lanes vectorises (no call, no branch: the quadrant is a
+    select), and so that the lane-block engine computes its state's sines and cosines eight
+    at a time with the bits the scalar code gives (docs/throughput.md). The reduction is Cody
+    and Waite's, x = n pi/2 + y with y in two doubles (y0 + y1) from a 118-bit pi/2, then
+    fdlibm's kernels on |y| <= pi/4 and the quadrant n mod 4 picks and signs them.
+    """
+    fn = np.floor(x * _INV_PIO2 + 0.5)
+    r = x - fn * _PIO2_1
+    w = fn * _PIO2_1T
+    t = r
+    w2 = fn * _PIO2_2
+    r = t - w2
+    w = fn * _PIO2_2T - ((t - r) - w2)
+    y0 = r - w
+    y1 = (r - y0) - w
+    z = y0 * y0
+    zz = z * z
+    rs = _S2 + z * (_S3 + z * _S4) + z * zz * (_S5 + z * _S6)
+    v = z * y0
+    ks = y0 - ((z * (0.5 * y1 - v * rs) - y1) - v * _S1)
+    rc = z * (_C1 + z * (_C2 + z * _C3)) + zz * zz * (_C4 + z * (_C5 + z * _C6))
+    hz = 0.5 * z
+    one_hz = 1.0 - hz
+    kc = one_hz + (((1.0 - one_hz) - hz) + (z * rc - y0 * y1))
+    q = np.int64(fn) & 3
+    s = kc if q & 1 else ks
+    c = ks if q & 1 else kc
+    s = -s if q & 2 else s
+    c = -c if (q + 1) & 2 else c
+    return s, c
+
+
 @njit(cache=_CACHE, fastmath=_FASTMATH)
 def state_trig(x):
     """The state's transcendental functions the plant needs: (cos beta, sin beta, cos alpha,
     sin alpha, sin theta, cos theta, sin phi, cos phi, sin psi, cos psi, and the density factor
-    rho/rho_0 at its altitude, :func:`density_factor`)."""
-    return (
-        math.cos(x[2]),
-        math.sin(x[2]),
-        math.cos(x[1]),
-        math.sin(x[1]),
-        math.sin(x[4]),
-        math.cos(x[4]),
-        math.sin(x[3]),
-        math.cos(x[3]),
-        math.sin(x[5]),
-        math.cos(x[5]),
-        density_factor(x[11]),
-    )
+    rho/rho_0 at its altitude, :func:`density_factor`). The sines and cosines are
+    :func:`sincos`'s (:func:`state_trig_angles`), which the lane-block engine evaluates for
+    eight states at once."""
+    return state_trig_angles(x[1], x[2], x[3], x[4], x[5], density_factor(x[11]))
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def state_trig_angles(alpha, beta, phi, theta, psi, sigma):
+    """:func:`state_trig` from the state's five angles and its density factor ``sigma``."""
+    sb, cb = sincos(beta)
+    sa, ca = sincos(alpha)
+    sth, cth = sincos(theta)
+    sph, cph = sincos(phi)
+    sps, cps = sincos(psi)
+    return (cb, sb, ca, sa, sth, cth, sph, cph, sps, cps, sigma)
 
 
 SMALL_ANGLE_RAD = 0.125

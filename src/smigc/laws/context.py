@@ -108,10 +108,53 @@ def observe_pair_into(
     the one :func:`observe_into` gives alone. ``trig`` is :func:`smigc.f16.kernels.state_trig`
     of ``x`` (the engine has it already; one branch-free call site keeps the compile short).
     """
+    d, d2, plant = observe_plant(x, throttle, surfaces, xcg, T, air, trig, scales, scales2, pair)
+    write_derivative(xd, d)
+    if pair:
+        write_derivative(xd2, d2)
+    observe_from_plant(
+        x, surfaces, target, target_vh, target_vv, cos_heading, sin_heading, xcg, T, xd, obs, scales, air, xd2,
+        obs2, scales2, pair, trig, plant,
+    )  # fmt: skip
+
+
+PLANT_SIZE = 10
+"""Length of :func:`observe_plant`'s third result: (qbar, Mach, thrust, CX, CY, CZ) of the
+first aircraft, (CX, CY, CZ) of the second, the air-relative speed."""
+
+
+@njit(cache=_CACHE, inline="always")
+def observe_plant(x, throttle, surfaces, xcg, T, air, trig, scales, scales2, pair):
+    """The plant evaluation of an observation: the derivative (13-tuple) of the aircraft of
+    ``scales`` at ``x``, the one of ``scales2`` when ``pair`` (else the first again) and the
+    :data:`PLANT_SIZE` values :func:`observe_from_plant` needs. The table look-ups are made
+    once for both aircraft. A pure function of its arguments (tuples in, tuples out): the
+    lane-block engine evaluates it for eight states at once, with the same bits."""
     terms = kernels.plant_terms_trig(x, throttle, surfaces[0], surfaces[1], surfaces[2], T, air, trig)
-    qbar, mach, thrust, cx, cy, cz, ca, sa, cb, sb, cf, sf, ct, st = kernels.plant_dynamics(
-        x, terms, xcg, xd, scales[0], scales[1], scales[2], scales[3]
-    )
+    d, aux = kernels.plant_derivative(x, terms, xcg, scales[0], scales[1], scales[2], scales[3])
+    if pair:
+        d2, aux2 = kernels.plant_derivative(x, terms, xcg, scales2[0], scales2[1], scales2[2], scales2[3])
+    else:
+        d2, aux2 = d, aux
+    return d, d2, (aux[0], aux[1], aux[2], aux[3], aux[4], aux[5], aux2[3], aux2[4], aux2[5], terms[0][8])
+
+
+@njit(cache=_CACHE, inline="always")
+def write_derivative(xd, d):
+    """The 13-tuple ``d`` into the array ``xd``."""
+    xd[0], xd[1], xd[2], xd[3], xd[4], xd[5], xd[6] = d[0], d[1], d[2], d[3], d[4], d[5], d[6]
+    xd[7], xd[8], xd[9], xd[10], xd[11], xd[12] = d[7], d[8], d[9], d[10], d[11], d[12]
+
+
+@njit(cache=_CACHE, inline="always")
+def observe_from_plant(
+    x, surfaces, target, target_vh, target_vv, cos_heading, sin_heading, xcg, T, xd, obs, scales, air, xd2, obs2,
+    scales2, pair, trig, plant,
+):  # fmt: skip
+    """:func:`observe_pair_into` after its plant evaluation: ``xd`` (and ``xd2`` when
+    ``pair``) hold the derivatives, ``plant`` the other values of :func:`observe_plant`."""
+    qbar, mach, thrust, cx, cy, cz, cx2, cy2, cz2, vt_a = plant
+    cb, sb, ca, sa, st, ct, sf, cf = trig[0], trig[1], trig[2], trig[3], trig[4], trig[5], trig[6], trig[7]
     gamma, lam, mu, gdot, ldot_cg, mudot, cg, sg, cl, sl, cm, sm = wind_axis_angles_trig(
         x, xd, ca, sa, cb, sb, cf, sf, ct, st
     )
@@ -172,17 +215,13 @@ def observe_pair_into(
     # atan2 of the LOS's off-axis and along-axis parts: exact near zero, where acos(x_r / R)
     # loses half the digits (its resolution there is sqrt(eps), 1.5e-8 rad)
     obs[OBS.los_error_rad] = math.atan2(math.sqrt(yr * yr + zr * zr), xr)
-    vt_a = terms[0][8]
     qbar_still = qbar if vt_a == vt else qbar * ((vt / vt_a) * (vt / vt_a))  # B_f: still-air q
     kernels.moment_control_jacobian_qbar(x, surfaces[0], xcg, T, obs, BF, qbar_still)
     if pair:
         for i in range(OBS_SIZE):
             obs2[i] = obs[i]
-        qbar, mach, thrust, cx, cy, cz, ca, sa, cb, sb, cf, sf, ct, st = kernels.plant_dynamics(
-            x, terms, xcg, xd2, scales2[0], scales2[1], scales2[2], scales2[3]
-        )
         gdot, ldot_cg, mudot = wind_axis_rates(x, xd2, ca, sa, cb, sb, cg, sg, cm, sm)
-        _scaled_part(obs2, x, xd2, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca, sa, cb, sb, scales2[2])
+        _scaled_part(obs2, x, xd2, gdot, ldot_cg, mudot, qbar, thrust, cx2, cy2, cz2, ca, sa, cb, sb, scales2[2])
 
 
 @njit(cache=_CACHE, inline="always")
