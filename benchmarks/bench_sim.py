@@ -879,14 +879,14 @@ def _observe_air_speeds_trig(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas
 @njit(cache=False, inline="always")
 def _observe_given(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
     # as run_steps calls it since 0.5.1: the target heading's memo (a fresh one: computed every
-    # call, as for a turning target) and no plant evaluation given (the single run's case)
+    # call, as for a turning target) and no plant evaluation given (the single run's case: R unread)
     vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
     vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
     trig = kernels.state_trig(S)
-    memo = np.full(3, np.nan)
-    R = np.zeros(16)
+    memo = _scratch(3)
+    memo[0] = math.nan
     return E._observe(
-        S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo, False, R
+        S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo, False, memo
     )
 
 
@@ -897,7 +897,8 @@ def _observe_memo(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed
     vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
     vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
     trig = kernels.state_trig(S)
-    memo = np.full(3, np.nan)
+    memo = _scratch(3)
+    memo[0] = math.nan
     return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo)
 
 
