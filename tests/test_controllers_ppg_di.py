@@ -292,7 +292,7 @@ def _newton_afresh(ctx, fn_req, lo, hi):
     vt, beta, q, el = ctx[OBS.speed_fps], ctx[OBS.beta_rad], ctx[OBS.q_rps], ctx[OBS.elevator_deg]
     a = min(max(ctx[OBS.alpha_rad], lo), hi)
     for _ in range(8):
-        ca, sa = math.cos(a), math.sin(a)
+        sa, ca = kernels.sincos(a)  # the state's sine and cosine function
         f = qs * kernels.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
         df = qs * kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa) + ft * ca
         if not df > 1e-9:
@@ -316,7 +316,7 @@ def test_newton_first_iterate_from_the_observation_is_bit_identical(samples, law
         ctx, _, _ = observe(S, thr, P)
         assert ctx[OBS.lift_slope_per_rad] == kernels.lift_curve_slope_trig(
             ctx[OBS.speed_fps], ctx[OBS.alpha_rad], ctx[OBS.beta_rad], ctx[OBS.q_rps], ctx[OBS.elevator_deg], T,
-            math.cos(ctx[OBS.alpha_rad]), math.sin(ctx[OBS.alpha_rad]),
+            *kernels.sincos(ctx[OBS.alpha_rad])[::-1],
         )  # fmt: skip
         # the law's limits, and a lower limit above the observed alpha (the start is clipped)
         for lo in (lo0, ctx[OBS.alpha_rad] + 0.01):

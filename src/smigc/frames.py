@@ -10,24 +10,21 @@ import math
 
 from numba import njit
 
+from smigc.f16 import kernels
+
 _CACHE = True
 
 
 @njit(cache=_CACHE, inline="always")
 def wind_axis_angles(x, xd):
-    """See :func:`wind_axis_angles_trig`; this evaluates the attitude sines and cosines itself."""
-    return wind_axis_angles_trig(
-        x,
-        xd,
-        math.cos(x[1]),
-        math.sin(x[1]),
-        math.cos(x[2]),
-        math.sin(x[2]),
-        math.cos(x[3]),
-        math.sin(x[3]),
-        math.cos(x[4]),
-        math.sin(x[4]),
-    )
+    """See :func:`wind_axis_angles_trig`; this evaluates the attitude sines and cosines itself,
+    with the function the observation takes them from (``kernels.sincos``), so that both give
+    the same bits."""
+    sa, ca = kernels.sincos(x[1])
+    sb, cb = kernels.sincos(x[2])
+    sf, cf = kernels.sincos(x[3])
+    st, ct = kernels.sincos(x[4])
+    return wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st)
 
 
 @njit(cache=_CACHE, inline="always")

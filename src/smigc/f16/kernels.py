@@ -622,7 +622,9 @@ def gust_angles(x, air):
     """Fill ``air[9:12]`` with the changes of V (ft/s), alpha, beta (rad) that the linear gust
     ``air[3:6]`` (ft/s, body axes) makes at state ``x``: exact at ``x`` (u - u_g, v - v_g,
     w - w_g), then held over the step, as the gust itself is."""
-    gust_angles_trig(x, air, math.cos(x[2]), math.sin(x[2]), math.cos(x[1]), math.sin(x[1]))
+    sb, cb = sincos(x[2])
+    sa, ca = sincos(x[1])
+    gust_angles_trig(x, air, cb, sb, ca, sa)
 
 
 SMALL_TAN = 0.0625
@@ -797,7 +799,8 @@ def lift_coefficient(vt, alpha, beta, q, el, T):
     Looks up only the CX, CZ and their damping tables (the same values as
     :func:`aero_coefficients` gives for CX and CZ).
     """
-    return lift_coefficient_trig(vt, alpha, beta, q, el, T, math.cos(alpha), math.sin(alpha))
+    sa, ca = sincos(alpha)
+    return lift_coefficient_trig(vt, alpha, beta, q, el, T, ca, sa)
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -826,7 +829,8 @@ _SIN_STEP = math.sin(SLOPE_STEP_RAD)
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def lift_curve_slope(vt, alpha, beta, q, el, T):
     """dC_L/dalpha per rad by a central difference (0.01 deg steps) on the tables."""
-    return lift_curve_slope_trig(vt, alpha, beta, q, el, T, math.cos(alpha), math.sin(alpha))
+    sa, ca = sincos(alpha)
+    return lift_curve_slope_trig(vt, alpha, beta, q, el, T, ca, sa)
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")

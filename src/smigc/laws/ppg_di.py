@@ -60,7 +60,8 @@ def alpha_for_normal_force(obs, fn_req, alpha_lo, alpha_hi, T):
 
     Newton starts from the observed alpha (clipped to the limits). There, unless clipped, the
     observation already holds cos, sin and the lift-curve slope at that alpha (the same
-    functions of the same arguments, so the same bits): the first iterate costs one C_L."""
+    functions of the same arguments, ``kernels.sincos`` for the state's trigonometry, so the
+    same bits): the first iterate costs one C_L."""
     qs = obs[OBS.qbar_area_lbf]
     ft = obs[OBS.thrust_lbf]
     vt, beta, q, el = obs[OBS.speed_fps], obs[OBS.beta_rad], obs[OBS.q_rps], obs[OBS.elevator_deg]
@@ -70,7 +71,7 @@ def alpha_for_normal_force(obs, fn_req, alpha_lo, alpha_hi, T):
             ca, sa = obs[OBS.cos_alpha], obs[OBS.sin_alpha]
             slope = obs[OBS.lift_slope_per_rad]
         else:
-            ca, sa = math.cos(a), math.sin(a)
+            sa, ca = kernels.sincos(a)
             slope = kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa)
         f = qs * kernels.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
         df = qs * slope + ft * ca
