@@ -354,7 +354,6 @@ def xdot_scaled_trig(
 
 _INV_PIO2 = 6.36619772367581382433e-01
 _PIO2_1 = 1.57079632673412561417e00
-_PIO2_1T = 6.07710050650619224932e-11
 _PIO2_2 = 6.07710050630396597660e-11
 _PIO2_2T = 2.02226624879595063154e-21
 """2/pi, and pi/2 in 33-bit parts (pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T to 118 bits) for
@@ -380,7 +379,6 @@ def sincos(x):
     """
     fn = np.floor(x * _INV_PIO2 + 0.5)
     r = x - fn * _PIO2_1
-    w = fn * _PIO2_1T
     t = r
     w2 = fn * _PIO2_2
     r = t - w2
