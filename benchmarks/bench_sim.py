@@ -613,10 +613,6 @@ ENGINE_FUNCTIONS = {
         ),
         (
             *("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
-            *("air", "vh", "vv", "trig0", "memo"),
-        ),
-        (
-            *("S", "C", "P", "T", "k", "t", "truth", "xd_truth", "obs", "xd_obs", "x_meas", "noisy", "perturbed"),
             *("air", "vh", "vv", "trig0"),
         ),
         (
@@ -890,21 +886,8 @@ def _observe_given(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbe
     )
 
 
-@njit(cache=False, inline="always")
-def _observe_memo(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
-    # as run_steps calls it since 0.5.1: the target heading's cosine and sine kept in a memo
-    # (a fresh one here: computed every call, as for a turning target)
-    vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
-    vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
-    trig = kernels.state_trig(S)
-    memo = _scratch(3)
-    memo[0] = math.nan
-    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo)
-
-
 _OBSERVE_GIVEN = (_params(getattr(E, "_observe", None)) or ())[-3:] == ("memo", "given", "R")
-_OBSERVE_MEMO = (_params(getattr(E, "_observe", None)) or ())[-1:] == ("memo",)
-_OBSERVE_TRIG = _OBSERVE_GIVEN or _OBSERVE_MEMO or (_params(getattr(E, "_observe", None)) or ())[-1:] == ("trig0",)
+_OBSERVE_TRIG = _OBSERVE_GIVEN or (_params(getattr(E, "_observe", None)) or ())[-1:] == ("trig0",)
 _OBSERVE_SPEEDS = _OBSERVE_TRIG or (_params(getattr(E, "_observe", None)) or ())[-2:] == ("vh", "vv")
 """The observation takes the target's speeds precomputed by the loop (the kernel work of issue 12)."""
 _PLANT = _plant_air if _HAS_AIR else _plant_no_air
@@ -912,8 +895,6 @@ _RK4 = _rk4_air if _HAS_AIR else _rk4_no_air
 _OBSERVE = (
     _observe_given
     if _OBSERVE_GIVEN
-    else _observe_memo
-    if _OBSERVE_MEMO
     else _observe_air_speeds_trig
     if _OBSERVE_TRIG
     else _observe_air_speeds

@@ -117,9 +117,7 @@ def test_the_lane_stage_is_vectorised():
     compile recipe (noalias arguments, numpy error model, no reference counting, flat arrays
     with a compile-time lane count) is what the loop vectoriser needs; lose one and the
     engine silently falls back to one lane at a time."""
-    fresh = njit(fastmath=kernels._FASTMATH, error_model="numpy", _nrt=False, pipeline_class=block.NoAliasCompiler)(
-        block.lane_stage.py_func
-    )
+    fresh = njit(**block.LANE_KERNEL)(block.lane_stage.py_func)
     L = block.LANES
     v = lambda n: np.zeros(n * L)  # noqa: E731
     fresh(v(block.NS), v(block.NS), v(1), v(11), v(4), v(6), v(kernels.AIR_SIZE), T, v(block.NS), v(1))
@@ -147,9 +145,7 @@ def test_the_lanes_sines_and_cosines_are_the_scalar_codes_and_vectorised():
         for c in range(L):
             want = kernels.state_trig(S[c])
             assert tuple(TRIG[c::L]) == want[:10]
-    fresh = njit(fastmath=kernels._FASTMATH, error_model="numpy", _nrt=False, pipeline_class=block.NoAliasCompiler)(
-        block.lane_trig.py_func
-    )
+    fresh = njit(**block.LANE_KERNEL)(block.lane_trig.py_func)
     fresh(np.zeros(5 * L), np.zeros(10 * L))
     asm = next(iter(fresh.inspect_asm().values()))
     packed = sum(asm.count(op) for op in ("vmulpd", "vaddpd", "vsubpd"))
@@ -205,9 +201,7 @@ def test_the_lanes_plant_evaluation_is_the_observations_bit_for_bit():
 
 def test_the_lanes_plant_evaluation_is_vectorised():
     L = block.LANES
-    fresh = njit(fastmath=kernels._FASTMATH, error_model="numpy", _nrt=False, pipeline_class=block.NoAliasCompiler)(
-        block.lane_plant.py_func
-    )
+    fresh = njit(**block.LANE_KERNEL)(block.lane_plant.py_func)
     v = lambda n: np.zeros(n * L)  # noqa: E731
     fresh(v(block.NS), v(11), v(1), v(6), v(kernels.AIR_SIZE), T, v(26 + context.PLANT_SIZE))
     asm = next(iter(fresh.inspect_asm().values()))

@@ -61,7 +61,6 @@ NS = E.S_TGT
     B_H,
     B_DT,
     B_FLAG,
-    B_ANG,
     B_NTRIG,
     B_NEXT,
     B_SN,
@@ -69,17 +68,16 @@ NS = E.S_TGT
     B_END,
 ) = (
     int(o)
-    for o in np.cumsum([0, NS, NS, NS, NS, NS, 11, 4, 6, kernels.AIR_SIZE, 1, 1, 1, 5, 11, 1, NS, 26 + PLANT_SIZE])
-    * LANES
+    for o in np.cumsum([0, NS, NS, NS, NS, NS, 11, 4, 6, kernels.AIR_SIZE, 1, 1, 1, 11, 1, NS, 26 + PLANT_SIZE]) * LANES
 )
 """Offsets into the block scratch, field-major (field f of a lane at offset + f * LANES + lane):
 the chaser at the step start, its four stage derivatives, the step start's sines, cosines and
 density factor, (throttle, surface commands), (x_cg, the four model-error scales, actuators on),
 the disturbance, the stage's step h, the lane's time step (0 when the slot does not integrate
-this step), the lanes a series left out of range; then the integrated state's five angles,
-their sines and cosines (:func:`lane_trig`) and density factor, whether they are the slot's
-next step start, the integrated chaser and the truth's plant evaluation there
-(:func:`lane_plant`: two derivatives and the PLANT_SIZE values)."""
+this step), the lanes a series left out of range; then the integrated state's sines and
+cosines (:func:`lane_trig`) and density factor, whether they are the slot's next step start,
+the integrated chaser and the truth's plant evaluation there (:func:`lane_plant`: two
+derivatives and the PLANT_SIZE values)."""
 BLOCK_SCRATCH_SIZE = B_END
 _INPUT_FIELDS = (B_H - B_TRIG) // LANES
 """Fields per lane from B_TRIG to B_H (sines and cosines, commands, parameters, disturbance)."""
@@ -98,13 +96,12 @@ class NoAliasCompiler(Compiler):
         super().__init__(typingctx, targetctx, library, args, return_type, flags, locals)
 
 
-@njit(
-    cache=_CACHE,
-    fastmath=kernels._FASTMATH,
-    error_model="numpy",
-    _nrt=False,
-    pipeline_class=NoAliasCompiler,
-)
+LANE_KERNEL = dict(fastmath=kernels._FASTMATH, error_model="numpy", _nrt=False, pipeline_class=NoAliasCompiler)
+"""How a loop over the lanes is compiled (besides the cache) so that LLVM vectorises it:
+docs/throughput.md section 2 says why each option is needed."""
+
+
+@njit(cache=_CACHE, **LANE_KERNEL)
 def lane_stage(S0, KP, H, TRIG, U, PP, AIR, T, KO, FLAG):
     """One later RK4 stage of the chaser in every lane: ``KO`` at ``S0 + H KP``.
 
@@ -165,13 +162,7 @@ def lane_stage(S0, KP, H, TRIG, U, PP, AIR, T, KO, FLAG):
         KO[15 * L + c] = r2 if on else 0.0
 
 
-@njit(
-    cache=_CACHE,
-    fastmath=kernels._FASTMATH,
-    error_model="numpy",
-    _nrt=False,
-    pipeline_class=NoAliasCompiler,
-)
+@njit(cache=_CACHE, **LANE_KERNEL)
 def lane_trig(ANG, TRIG):
     """The sines and cosines of :func:`smigc.f16.kernels.state_trig` (its first ten values)
     for the LANES states whose angles (alpha, beta, phi, theta, psi) are in ``ANG``, into
@@ -185,13 +176,7 @@ def lane_trig(ANG, TRIG):
         TRIG[8 * L + c], TRIG[9 * L + c] = t[8], t[9]
 
 
-@njit(
-    cache=_CACHE,
-    fastmath=kernels._FASTMATH,
-    error_model="numpy",
-    _nrt=False,
-    pipeline_class=NoAliasCompiler,
-)
+@njit(cache=_CACHE, **LANE_KERNEL)
 def lane_plant(SN, TRIG, U, PP, AIR, T, PO):
     """The truth's plant evaluation of the next observation (:func:`smigc.laws.context.observe_plant`,
     the flown and the nominal aircraft) for the LANES integrated chasers ``SN`` (16 fields),
@@ -232,11 +217,8 @@ def _give_plant(B, lane, W):
     """Lane ``lane``'s :func:`lane_plant` results into its slot's scratch for the next
     observation (:func:`smigc.engine.step_front` uses them unless the air block runs first)."""
     L = LANES
-    for f in range(13):
+    for f in range(26):  # the truth's derivative, then the nominal one's as the observation's
         W[E.W_XD_TRUTH + f] = B[B_PO + f * L + lane]
-    if W[E.W_CONST + 3] != 0.0 and W[E.W_CONST + 2] == 0.0:  # model error without noise: a pair
-        for f in range(13):
-            W[E.W_XD_TRUTH + 13 + f] = B[B_PO + (13 + f) * L + lane]
     for f in range(PLANT_SIZE):
         W[E.W_PLANT + f] = B[B_PO + (26 + f) * L + lane]
     W[E.W_GIVEN] = 1.0
@@ -283,11 +265,16 @@ def _load_lane(B, lane, S, W, work0, P, throttle, trig):
 def _copy_lane(B, dst, src):
     """A slot without an engagement takes a copy of a busy lane's inputs (its step start, first
     stage, sines and cosines, commands, parameters and disturbance)."""
+    _copy_fields(B, dst, src, B_S0, 2 * NS)
+    _copy_fields(B, dst, src, B_TRIG, _INPUT_FIELDS)
+
+
+@njit(cache=_CACHE, inline="always")
+def _copy_fields(B, dst, src, offset, n):
+    """Fields ``offset`` .. ``offset + n`` of lane ``src`` into lane ``dst`` (field-major)."""
     L = LANES
-    for f in range(2 * NS):
-        B[B_S0 + f * L + dst] = B[B_S0 + f * L + src]
-    for f in range(_INPUT_FIELDS):
-        B[B_TRIG + f * L + dst] = B[B_TRIG + f * L + src]
+    for f in range(n):
+        B[offset + f * L + dst] = B[offset + f * L + src]
 
 
 @njit(cache=_CACHE, inline="always")
@@ -326,8 +313,6 @@ def _finish_lane(B, lane, S, W, work, P, t, dt):
         S[i] += E.rk4_increment(dt, k1[i], k2[i], k3[i], k4[i])
     if P[E.P_ACTUATORS] > 0.5:
         E.clip_surfaces(S)
-    for f in range(5):
-        B[B_ANG + f * L + lane] = S[1 + f]
     B[B_NTRIG + 10 * L + lane] = kernels.density_factor(S[11])
     for f in range(NS):
         B[B_SN + f * L + lane] = S[f]
@@ -453,17 +438,15 @@ def _finish_lanes(B, slot, S, W, WK, P, T, vector):
             j = slot[lane]
             dt = B[B_DT + lane]
             _finish_lane(B, lane, S[j], W[lane], WK[lane], P[j], (slot[L + lane] - 1) * dt, dt)
-    lane_trig(B[B_ANG : B_ANG + 5 * L], B[B_NTRIG : B_NTRIG + 10 * L])
+    lane_trig(B[B_SN + L : B_SN + 6 * L], B[B_NTRIG : B_NTRIG + 10 * L])  # angles: fields 1-5
     if vector:
         src = 0
         while B[B_DT + src] == 0.0:
             src += 1
         for lane in range(L):
             if B[B_DT + lane] == 0.0:  # an idle lane evaluates a copy of a busy one (finite inputs)
-                for f in range(NS):
-                    B[B_SN + f * L + lane] = B[B_SN + f * L + src]
-                for f in range(11):
-                    B[B_NTRIG + f * L + lane] = B[B_NTRIG + f * L + src]
+                _copy_fields(B, lane, src, B_SN, NS)
+                _copy_fields(B, lane, src, B_NTRIG, 11)
         lane_plant(B[B_SN:B_PO], B[B_NTRIG:B_NEXT], B[B_U : B_U + L], B[B_PP:B_AIR], B[B_AIR:B_H], T, B[B_PO:B_END])
         for lane in range(L):
             if B[B_DT + lane] != 0.0:
