@@ -1448,6 +1448,42 @@ def jsbsim_rates(ctx: Context) -> dict | None:
     return res
 
 
+BRACKET_ROUNDS = 3
+"""JSBSim flights per bracket measurement (best of): 130 s at 100 Hz, ~0.2 s each."""
+
+
+def jsbsim_bracket(ctx: Context, label: str) -> float | None:
+    """JSBSim's bare F-16 rate (sim-s per wall s, 100 Hz, best of BRACKET_ROUNDS flights of
+    130 s) measured *now*, for a ratio against a figure measured right before or after it.
+
+    The host's speed drifts by tens of percent within minutes, and not alike for every
+    program, so a JSBSim figure from the start of a run does not describe a kernel point
+    measured ten minutes later. Each throughput point is therefore bracketed by two of
+    these; every measurement is also kept in ``ctx.cache['jsbsim_brackets']`` as
+    (label, seconds since the first, rate), the run's record of the drift. None without
+    the ``jsbsim`` package."""
+    if jsbsim_rates(ctx) is None:
+        return None
+    import jsbsim
+
+    fdm = ctx.cache.get("jsbsim_bracket_fdm")
+    if fdm is None:
+        fdm = ctx.cache["jsbsim_bracket_fdm"] = _jsbsim_fdm(jsbsim, 0.01)
+    n = 13_000
+    best = math.inf
+    for _ in range(BRACKET_ROUNDS):
+        _jsbsim_reset(fdm)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fdm.run()
+        best = min(best, time.perf_counter() - t0)
+    rate = 130.0 / best
+    log = ctx.cache.setdefault("jsbsim_brackets", [])
+    t0 = ctx.cache.setdefault("jsbsim_bracket_t0", time.perf_counter())
+    log.append((label, time.perf_counter() - t0, rate))
+    return rate
+
+
 def jsbsim_cpu_reference(ctx: Context) -> float | None:
     """Sim-s per CPU second of one JSBSim process (F-16, 100 Hz): the load-robust reference."""
     j = jsbsim_rates(ctx)

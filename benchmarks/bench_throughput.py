@@ -37,11 +37,13 @@ import numba
 
 import bench_sim  # noqa: F401  (imported first: its sections come before these in the table)
 from bench_sim import (
+    BRACKET_ROUNDS,
     CpuMeter,
     _engagement_s,
     _Probe,
     _probed,
     dispersed_members,
+    jsbsim_bracket,
     jsbsim_cpu_reference,
     jsbsim_reference,
 )
@@ -67,6 +69,9 @@ LIST_MAX_N = 10_000
 MEMORY_GOAL_B = 1024.0
 MEMORY_DURATION_S = 2.0
 LAWS = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}
+RATIO_GOAL = 25.0
+"""Issue 12's yardstick: a rate of at least 25 times one JSBSim process (bare F-16, 100 Hz),
+the JSBSim process measured right before and right after the figure (:func:`_vs_jsbsim`)."""
 
 
 def _git_head() -> str:
@@ -101,6 +106,7 @@ def kernel_point(ctx: Context, n: int, threads: int, law: str = "smigc", repeats
     runs = []
     try:
         B.run([scen[0]], controller=law)  # loads the cached compiled code
+        before = jsbsim_bracket(ctx, f"before {law} N={n} {threads}t")
         for _ in range(repeats):
             probe = _Probe()
             with _probed(probe), CpuMeter() as meter, RssSampler(0.05) as rss:
@@ -122,6 +128,7 @@ def kernel_point(ctx: Context, n: int, threads: int, law: str = "smigc", repeats
                 }
             )
             del res
+        after = jsbsim_bracket(ctx, f"after {law} N={n} {threads}t")
     finally:
         numba.set_num_threads(saved)
     best = min(runs, key=lambda r: r["wall_s"])
@@ -136,17 +143,54 @@ def kernel_point(ctx: Context, n: int, threads: int, law: str = "smigc", repeats
         "cpu_rate": eng_s / best["cpu_s"],
         "median_rate": eng_s / statistics.median(r["wall_s"] for r in runs),
         "repeats": repeats,
+        "jsbsim_bracket": [before, after],
     }
     points[key] = point
     return point
 
 
-def _vs_jsbsim(ctx: Context, rate: float) -> dict:
-    """The ratio fields of a row: ``rate`` as a multiple of one JSBSim process (none without jsbsim)."""
+def _sim_rate(v: float | None) -> str:
+    return "n/a" if v is None else f"{v:,.0f}"
+
+
+def _bracket_mean(bracket) -> float | None:
+    vals = [v for v in (bracket or ()) if v is not None]
+    return sum(vals) / len(vals) if vals else None
+
+
+def _vs_jsbsim(ctx: Context, rate: float, bracket=None) -> dict:
+    """The ratio fields of a row: ``rate`` as a multiple of one JSBSim process (none without
+    jsbsim): of the mean of the two JSBSim measurements bracketing the figure when given
+    (the host's speed at that time), else of the run's first JSBSim measurement."""
+    mid = _bracket_mean(bracket)
+    if mid is not None:
+        lo, hi = (_sim_rate(v) for v in bracket)
+        return {
+            "ratio": rate / mid,
+            "ratio_desc": f"x one JSBSim process measured just before and after ({lo} and {hi} sim-s/s)",
+        }
     ref, _ = jsbsim_reference(ctx)
     if ref is None:
         return {}
     return {"ratio": rate / ref, "ratio_desc": "x one JSBSim process (this run)"}
+
+
+def _ratio_row(ctx: Context, sec: str, label: str, rate: float, bracket) -> Row | None:
+    """The goal row of issue 12's yardstick: ``rate`` / the bracketing JSBSim rate >= 25."""
+    mid = _bracket_mean(bracket)
+    if mid is None:
+        return None
+    ref, _ = jsbsim_reference(ctx)
+    start = f"; against the run's first JSBSim measurement ({ref:,.0f} sim-s/s) {rate / ref:.1f}x" if ref else ""
+    return Row(
+        sec,
+        f"  {label} / one JSBSim process measured around it",
+        rate / mid,
+        "x",
+        target_min=RATIO_GOAL,
+        note=f"JSBSim bare F-16 at 100 Hz, best of {BRACKET_ROUNDS} flights of 130 s just before "
+        f"({_sim_rate(bracket[0])} sim-s/s) and just after ({_sim_rate(bracket[1])}); their mean {mid:,.0f}{start}",
+    )
 
 
 def _point_note(p: dict) -> str:
@@ -183,9 +227,12 @@ def kernel_rate(ctx: Context) -> list[Row]:
                 target_min=KERNEL_GOAL,
                 note=f"{_point_note(p)}; goal 21,700 = 10,000 x 130 s in 60 s; JSBSim: {ref_desc}",
                 extra={k: v for k, v in p.items() if k != "cpu_note"},
-                **_vs_jsbsim(ctx, p["rate"]),
+                **_vs_jsbsim(ctx, p["rate"], p.get("jsbsim_bracket")),
             )
         )
+        goal_row = _ratio_row(ctx, sec, f"{label} kernel rate", p["rate"], p.get("jsbsim_bracket"))
+        if goal_row is not None:
+            rows.append(goal_row)
         ref_cpu = jsbsim_cpu_reference(ctx)
         est = p["eng_s"] / p["cpu_s"] * threads
         rows.append(
@@ -273,13 +320,20 @@ def end_to_end(ctx: Context) -> list[Row]:
             out = Path(tmp) / f"n{n}"
             cmd, _ = _smigc_cmd("montecarlo", "paper-dispersed", "--n", str(n), "--out", str(out))
             load = os.getloadavg()[0]
+            before = jsbsim_bracket(ctx, f"before e2e N={n}")
             wall, cpu = _timed_cli(cmd)
+            bracket = [before, jsbsim_bracket(ctx, f"after e2e N={n}")]
             summary = json.loads((out / "summary.json").read_text())
             eng_s = n * 130.0
             fly = summary.get("wall_time_s") or math.nan
             goal = E2E_GOAL_S.get(n)
             rate = eng_s / wall
-            ctx.cache.setdefault("end_to_end", {})[n] = {"wall_s": wall, "cpu_s": cpu, "execute_s": fly}
+            ctx.cache.setdefault("end_to_end", {})[n] = {
+                "wall_s": wall,
+                "cpu_s": cpu,
+                "execute_s": fly,
+                "jsbsim_bracket": bracket,
+            }
             files = sorted(p.name for p in out.iterdir())
             rows.append(
                 Row(
@@ -304,9 +358,12 @@ def end_to_end(ctx: Context) -> list[Row]:
                     rate,
                     "eng-s/s",
                     note=f"JSBSim: {ref_desc}",
-                    **_vs_jsbsim(ctx, rate),
+                    **_vs_jsbsim(ctx, rate, bracket),
                 )
             )
+            goal_row = _ratio_row(ctx, sec, f"--n {n:,} end to end", rate, bracket)
+            if goal_row is not None:
+                rows.append(goal_row)
             cores = os.cpu_count() or 1
             ref_cpu = jsbsim_cpu_reference(ctx)
             rows.append(
@@ -438,7 +495,7 @@ def scaling(ctx: Context) -> list[Row]:
                     median=p["median_rate"] if p["repeats"] > 1 else None,
                     repeats=p["repeats"],
                     note=note,
-                    **_vs_jsbsim(ctx, p["rate"]),
+                    **_vs_jsbsim(ctx, p["rate"], p.get("jsbsim_bracket")),
                 )
             )
     if top > 1 and any(n > one_max for n in sizes):

@@ -268,6 +268,25 @@ def goal_check(rows: list[Row], facts: dict) -> str:
     return "\n".join(textwrap.wrap(text, WIDTH))
 
 
+def jsbsim_drift(ctx: Context) -> str:
+    """One paragraph: how far one JSBSim process's speed moved over the run (the brackets
+    that the throughput sections measure around each of their figures)."""
+    log = ctx.cache.get("jsbsim_brackets") or []
+    if len(log) < 2:
+        return ""
+    rates = [rate for _, _, rate in log]
+    lo, hi = min(rates), max(rates)
+    slow = min(log, key=lambda e: e[2])
+    fast = max(log, key=lambda e: e[2])
+    text = (
+        f"JSBSim drift: one JSBSim process was measured {len(log)} times around the throughput figures, "
+        f"{lo:,.0f} to {hi:,.0f} sim-s/s ({hi / lo - 1:.0%} apart; slowest {slow[0]!r} at {slow[1]:.0f} s, "
+        f"fastest {fast[0]!r} at {fast[1]:.0f} s). Each throughput ratio uses the two measurements around its "
+        "own figure."
+    )
+    return "\n".join(textwrap.wrap(text, WIDTH))
+
+
 def main(argv: list[str] | None = None) -> int:
     load_sections()
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], formatter_class=argparse.RawTextHelpFormatter)
@@ -360,6 +379,10 @@ def main(argv: list[str] | None = None) -> int:
     if check:
         print()
         print(check)
+    drift = jsbsim_drift(ctx)
+    if drift:
+        print()
+        print(drift)
     if failed:
         print(f"\nFAILED sections: {', '.join(failed)}")
 
@@ -371,6 +394,9 @@ def main(argv: list[str] | None = None) -> int:
         "total_s": time.perf_counter() - t_start,
         "machine": facts,
         "sections": sections_out,
+        "jsbsim_brackets": [
+            {"label": label, "t_s": t, "sim_s_per_s": rate} for label, t, rate in ctx.cache.get("jsbsim_brackets", [])
+        ],
     }
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(result, indent=2, allow_nan=True) + "\n")
