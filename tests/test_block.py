@@ -173,8 +173,9 @@ def _field_major(rows):
 def test_the_lanes_plant_evaluation_is_the_observations_bit_for_bit():
     """block.lane_plant, the truth's plant evaluation of the next observation for eight
     integrated chasers, equals the scalar observe_plant the single run's observation makes,
-    lane for lane and bit for bit: both derivatives (flown and nominal) and the plant values,
-    with model error, gusts and wind, and actuators on and off."""
+    lane for lane and bit for bit: both derivatives (flown and nominal), the plant values and
+    the observation's chaser-only part (observe_state: wind-axis angles and rates, lift-curve
+    slope, B_f), with model error, gusts and wind, and actuators on and off."""
     L = block.LANES
     S, throttle, P, W = _lanes(L, seed=17)
     air = W[:, 3 : 3 + kernels.AIR_SIZE]
@@ -183,7 +184,7 @@ def test_the_lanes_plant_evaluation_is_the_observations_bit_for_bit():
         [P[:, E.P_XCG], P[:, E.P_AERO_SCALE], P[:, E.P_CONTROL_SCALE], P[:, E.P_MASS_SCALE], P[:, E.P_INERTIA_SCALE],
          P[:, E.P_ACTUATORS]], axis=1,
     )  # fmt: skip
-    PO = np.zeros((26 + context.PLANT_SIZE) * L)
+    PO = np.zeros(block.PO_SIZE * L)
     block.lane_plant(
         _field_major(S[:, : block.NS]), _field_major(trig), throttle.copy(), _field_major(PP), _field_major(air), T, PO
     )
@@ -192,7 +193,10 @@ def test_the_lanes_plant_evaluation_is_the_observations_bit_for_bit():
         d, d2, plant = _observe_plant_scalar(S[c], throttle[c], P[c], T, air[c].copy(), True)
         assert tuple(got[:13, c]) == d
         assert tuple(got[13:26, c]) == d2
-        assert tuple(got[26:, c]) == plant
+        assert tuple(got[26 : 26 + context.PLANT_SIZE, c]) == plant
+        ws = context.observe_state(S[c, :13], d, d2, S[c, E.S_SURF], P[c, E.P_XCG], T, trig[c], plant, True)
+        assert tuple(got[26 + context.PLANT_SIZE :, c]) == ws
+        assert ws[12:15] != (0.0, 0.0, 0.0) and ws[16] != 0.0  # the nominal rates and B_f are there
         if P[c, E.P_AERO_SCALE] != 1.0:
             assert d != d2
         single, _, _ = _observe_plant_scalar(S[c], throttle[c], P[c], T, air[c].copy(), False)
@@ -203,7 +207,7 @@ def test_the_lanes_plant_evaluation_is_vectorised():
     L = block.LANES
     fresh = njit(**block.LANE_KERNEL)(block.lane_plant.py_func)
     v = lambda n: np.zeros(n * L)  # noqa: E731
-    fresh(v(block.NS), v(11), v(1), v(6), v(kernels.AIR_SIZE), T, v(26 + context.PLANT_SIZE))
+    fresh(v(block.NS), v(11), v(1), v(6), v(kernels.AIR_SIZE), T, v(block.PO_SIZE))
     asm = next(iter(fresh.inspect_asm().values()))
     packed = sum(asm.count(op) for op in ("vmulpd", "vaddpd", "vsubpd", "vdivpd"))
     scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd", "vdivsd"))

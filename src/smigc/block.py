@@ -35,7 +35,7 @@ from numba.core.compiler import Compiler
 from smigc import engine as E
 from smigc.f16 import kernels
 from smigc.f16.actuators import BANDWIDTH_RPS, actuator_rate
-from smigc.laws.context import PLANT_SIZE, observe_plant
+from smigc.laws.context import PLANT_SIZE, STATE_SIZE, observe_plant, observe_state
 from smigc.laws.interface import LAW_FUNCTION, TABLES_TYPE
 
 _CACHE = True
@@ -47,6 +47,8 @@ SCALAR_BELOW = 2
 lane by lane: the eight-lane stage costs about as much as three scalar ones. The same bits."""
 NS = E.S_TGT
 """The chaser's part of the state vector (13 model states, 3 surfaces) that the lanes integrate."""
+PO_SIZE = 26 + PLANT_SIZE + STATE_SIZE
+"""Fields per lane of :func:`lane_plant`'s result."""
 
 (
     B_S0,
@@ -67,8 +69,7 @@ NS = E.S_TGT
     B_PO,
     B_END,
 ) = (
-    int(o)
-    for o in np.cumsum([0, NS, NS, NS, NS, NS, 11, 4, 6, kernels.AIR_SIZE, 1, 1, 1, 11, 1, NS, 26 + PLANT_SIZE]) * LANES
+    int(o) for o in np.cumsum([0, NS, NS, NS, NS, NS, 11, 4, 6, kernels.AIR_SIZE, 1, 1, 1, 11, 1, NS, PO_SIZE]) * LANES
 )
 """Offsets into the block scratch, field-major (field f of a lane at offset + f * LANES + lane):
 the chaser at the step start, its four stage derivatives, the step start's sines, cosines and
@@ -77,7 +78,7 @@ the disturbance, the stage's step h, the lane's time step (0 when the slot does 
 this step), the lanes a series left out of range; then the integrated state's sines and
 cosines (:func:`lane_trig`) and density factor, whether they are the slot's next step start,
 the integrated chaser and the truth's plant evaluation there (:func:`lane_plant`: two
-derivatives and the PLANT_SIZE values)."""
+derivatives, the PLANT_SIZE values and the STATE_SIZE chaser-only values of the observation)."""
 BLOCK_SCRATCH_SIZE = B_END
 _INPUT_FIELDS = (B_H - B_TRIG) // LANES
 """Fields per lane from B_TRIG to B_H (sines and cosines, commands, parameters, disturbance)."""
@@ -182,8 +183,10 @@ def lane_plant(SN, TRIG, U, PP, AIR, T, PO):
     the flown and the nominal aircraft) for the LANES integrated chasers ``SN`` (16 fields),
     with their sines, cosines and density factor ``TRIG`` (11), throttle ``U[0]``, parameters
     ``PP`` and disturbance ``AIR`` (as :func:`lane_stage` takes them), into ``PO``: the two
-    derivatives (13 fields each), then the PLANT_SIZE values. Field-major; vectorises as the
-    stage does, and gives the scalar code's bits."""
+    derivatives (13 fields each), the PLANT_SIZE values, then the observation's STATE_SIZE
+    chaser-only values (:func:`smigc.laws.context.observe_state`: wind-axis angles and rates,
+    lift-curve slope, B_f). Field-major; vectorises as the stage does, and gives the scalar
+    code's bits."""
     L = LANES
     for c in range(L):
         x = (
@@ -210,6 +213,15 @@ def lane_plant(SN, TRIG, U, PP, AIR, T, PO):
         PO[25 * L + c] = d2[12]
         PO[26 * L + c], PO[27 * L + c], PO[28 * L + c], PO[29 * L + c], PO[30 * L + c] = v[0], v[1], v[2], v[3], v[4]
         PO[31 * L + c], PO[32 * L + c], PO[33 * L + c], PO[34 * L + c], PO[35 * L + c] = v[5], v[6], v[7], v[8], v[9]
+        w = observe_state(x, d, d2, surfaces[0], PP[c], T, trig, v, True)
+        o = 26 + PLANT_SIZE
+        PO[o * L + c], PO[(o + 1) * L + c], PO[(o + 2) * L + c], PO[(o + 3) * L + c] = w[0], w[1], w[2], w[3]
+        PO[(o + 4) * L + c], PO[(o + 5) * L + c], PO[(o + 6) * L + c], PO[(o + 7) * L + c] = w[4], w[5], w[6], w[7]
+        PO[(o + 8) * L + c], PO[(o + 9) * L + c], PO[(o + 10) * L + c] = w[8], w[9], w[10]
+        PO[(o + 11) * L + c], PO[(o + 12) * L + c], PO[(o + 13) * L + c] = w[11], w[12], w[13]
+        PO[(o + 14) * L + c], PO[(o + 15) * L + c], PO[(o + 16) * L + c] = w[14], w[15], w[16]
+        PO[(o + 17) * L + c], PO[(o + 18) * L + c], PO[(o + 19) * L + c] = w[17], w[18], w[19]
+        PO[(o + 20) * L + c] = w[20]
 
 
 @njit(cache=_CACHE, inline="always")
@@ -219,7 +231,7 @@ def _give_plant(B, lane, W):
     L = LANES
     for f in range(26):  # the truth's derivative, then the nominal one's as the observation's
         W[E.W_XD_TRUTH + f] = B[B_PO + f * L + lane]
-    for f in range(PLANT_SIZE):
+    for f in range(PLANT_SIZE + STATE_SIZE):
         W[E.W_PLANT + f] = B[B_PO + (26 + f) * L + lane]
     W[E.W_GIVEN] = 1.0
 

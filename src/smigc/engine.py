@@ -32,7 +32,14 @@ from smigc import status as st
 from smigc.air.kernels import AIR_OUT_SIZE
 from smigc.f16 import kernels
 from smigc.f16.actuators import BANDWIDTH_RPS, POSITION_LIMIT_DEG, RATE_LIMIT_DPS, actuator_rate, clip
-from smigc.laws.context import PLANT_SIZE, observe_from_plant, observe_plant, write_derivative
+from smigc.laws.context import (
+    PLANT_SIZE,
+    STATE_SIZE,
+    observe_from_plant,
+    observe_plant,
+    observe_state,
+    write_derivative,
+)
 from smigc.laws.interface import DIAG_SIZE, LAW_FUNCTION, TABLES_TYPE
 from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.laws.range_keeper import range_keeper_throttle
@@ -541,8 +548,9 @@ def _observe(
     The target heading's cosine and sine come from ``memo`` (heading, cos, sin) when the
     heading is the one last seen, and are left there for RK4's first target stage. With
     ``given``, the truth's plant evaluation (:func:`smigc.laws.context.observe_plant`) is
-    already in ``xd_truth``, in ``xd_obs`` when the pass is a pair, and in ``R`` (the lane-block
-    engine evaluates it for eight engagements at once at the end of their last step).
+    already in ``xd_truth``, in ``xd_obs`` when the pass is a pair, and in ``R`` with its
+    chaser-only part (:func:`smigc.laws.context.observe_state`): the lane-block engine
+    evaluates both for eight engagements at once at the end of their last step.
     """
     surfaces = S[S_SURF : S_SURF + 3]
     heading = S[S_TGT + 3]
@@ -560,14 +568,21 @@ def _observe(
         trig = kernels.state_trig(x_meas) if sensed == 1 else trig0
         if sensed == 0 and given:
             plant = (R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8], R[9])
+            g = PLANT_SIZE
+            ws = (
+                R[g], R[g + 1], R[g + 2], R[g + 3], R[g + 4], R[g + 5], R[g + 6], R[g + 7], R[g + 8], R[g + 9],
+                R[g + 10], R[g + 11], R[g + 12], R[g + 13], R[g + 14], R[g + 15], R[g + 16], R[g + 17], R[g + 18],
+                R[g + 19], R[g + 20],
+            )  # fmt: skip
         else:
             d, d2, plant = observe_plant(x, C[C_THROTTLE], surfaces, P[P_XCG], T, air, trig, scales, nominal, pair)
             write_derivative(xd, d)
             if pair:
                 write_derivative(xd_obs, d2)
+            ws = observe_state(x, d, d2, surfaces[0], P[P_XCG], T, trig, plant, pair)
         observe_from_plant(
-            x, surfaces, S[S_TGT:], vh, vv, memo[1], memo[2], P[P_XCG], T, xd, obs if sensed == 1 else truth,
-            scales, air, xd_obs, obs, nominal, pair, trig, plant,
+            x, surfaces, S[S_TGT:], vh, vv, memo[1], memo[2], xd, obs if sensed == 1 else truth, scales, air, xd_obs,
+            obs, nominal, pair, trig, plant, ws,
         )  # fmt: skip
     obs[OBS.time_s] = t
     obs[OBS.step_s] = P[P_DT] * P[P_SAMPLE_STEPS]
@@ -662,7 +677,7 @@ W_XD_TRUTH = W_WORK + 5 * S_SIZE
 W_CONST = W_XD_TRUTH + 3 * 13 + 2 * OBS_SIZE
 W_MEMO = W_CONST + 4
 W_PLANT = W_MEMO + 3
-W_GIVEN = W_PLANT + PLANT_SIZE
+W_GIVEN = W_PLANT + PLANT_SIZE + STATE_SIZE
 SCRATCH_SIZE = W_GIVEN + 1
 """Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
 five stage vectors (from W_WORK), the truth's derivative (W_XD_TRUTH) and the observation's,
@@ -670,8 +685,9 @@ the sensed state, the truth and the observation; from W_CONST what :func:`start_
 derives from P once per flight (the target's horizontal and vertical speeds, noisy sensors,
 model error), from W_MEMO the target heading last seen with its cosine and sine (the
 observation's and :func:`rk4_target_stages`': a straight target's are computed once); from
-W_PLANT the truth's plant values for the next observation and at W_GIVEN whether they (and
-the derivatives at W_XD_TRUTH) are there (set by the lane-block engine only)."""
+W_PLANT the truth's plant values for the next observation, then its chaser-only values
+(:func:`smigc.laws.context.observe_state`), and at W_GIVEN whether they (and the derivatives
+at W_XD_TRUTH) are there (set by the lane-block engine only)."""
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -775,7 +791,7 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
         given = W[W_GIVEN] != 0.0 and not (air_on and air_now)
         status = _observe(
             S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig, memo,
-            given, W[W_PLANT : W_PLANT + PLANT_SIZE],
+            given, W[W_PLANT:W_GIVEN],
         )  # fmt: skip
     W[W_GIVEN] = 0.0
     seen = _delayed(C, obs, k, latency)

@@ -402,6 +402,75 @@ def sincos(x):
     return s, c
 
 
+_ATAN_HI = (
+    4.63647609000806093515e-01,
+    7.85398163397448278999e-01,
+    9.82793723247329054082e-01,
+    1.57079632679489655800e00,
+)
+_ATAN_LO = (
+    2.26987774529616870924e-17,
+    3.06161699786838301793e-17,
+    1.39033110312309984516e-17,
+    6.12323399573676603587e-17,
+)
+"""atan(0.5), atan(1), atan(1.5), atan(inf) = pi/2, each as a double and the rest (fdlibm)."""
+_AT = (
+    3.33333333333329318027e-01,
+    -1.99999999998764832476e-01,
+    1.42857142725034663711e-01,
+    -1.11111104054623557880e-01,
+    9.09088713343650656196e-02,
+    -7.69187620504482999495e-02,
+    6.66107313738753120669e-02,
+    -5.83357013379057348645e-02,
+    4.97687799461593236017e-02,
+    -3.65315727442169155270e-02,
+    1.62858201153657823623e-02,
+)
+"""fdlibm's minimax polynomial of (atan(x) - x) / x^3 on |x| <= 7/16."""
+_PI_HI = 3.1415926535897931160e00
+_PI_LO = 1.2246467991473531772e-16
+_ATAN_VERTICAL = 2.0**60
+"""|y / x| above which atan2 is pi/2 to the last bit, whatever the sign of x (fdlibm)."""
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def atan2(y, x):
+    """atan2(y, x) in (-pi, pi] in plain arithmetic, for finite arguments: fdlibm's atan2
+    (Sun Microsystems 1993) with its branches as selects, within 1 ulp of libm's.
+
+    Written, like :func:`sincos`, so that a loop over lanes vectorises (two divisions, no
+    call, no branch) and so that the lane-block engine computes the observation's wind-axis
+    angles eight at a time with the scalar code's bits. t = |y / x| is reduced to |t'| <=
+    7/16 around 0, 1/2, 1, 3/2 or infinity (atan t = atan c + atan((t - c) / (1 + c t))), and
+    the polynomial's result goes to the quadrant of (x, y) as fdlibm does, signed zeros
+    included (atan2(+-0, -0) = +-pi, atan2(+-0, +0) = +-0).
+    """
+    ax = abs(x)
+    ay = abs(y)
+    t = ay / (ax if ax > 0.0 else 1.0)
+    big = t >= 2.4375
+    mid = t >= 1.1875
+    low = t >= 0.6875
+    small = t < 0.4375
+    num = -1.0 if big else (t - 1.5 if mid else (t - 1.0 if low else (2.0 * t - 1.0 if not small else t)))
+    den = t if big else (1.0 + 1.5 * t if mid else (t + 1.0 if low else (2.0 + t if not small else 1.0)))
+    r = num / den
+    hi = _ATAN_HI[3] if big else (_ATAN_HI[2] if mid else (_ATAN_HI[1] if low else _ATAN_HI[0]))
+    lo = _ATAN_LO[3] if big else (_ATAN_LO[2] if mid else (_ATAN_LO[1] if low else _ATAN_LO[0]))
+    hi = 0.0 if small else hi
+    lo = 0.0 if small else lo
+    z = r * r
+    w = z * z
+    s1 = z * (_AT[0] + w * (_AT[2] + w * (_AT[4] + w * (_AT[6] + w * (_AT[8] + w * _AT[10])))))
+    s2 = w * (_AT[1] + w * (_AT[3] + w * (_AT[5] + w * (_AT[7] + w * _AT[9]))))
+    a = hi - ((r * (s1 + s2) - lo) - r)
+    a = _PI_HI - (a - _PI_LO) if math.copysign(1.0, x) < 0.0 else a
+    a = _ATAN_HI[3] if (ax == 0.0 and ay != 0.0) or t > _ATAN_VERTICAL else a
+    return math.copysign(a, y)
+
+
 @njit(cache=_CACHE, fastmath=_FASTMATH)
 def state_trig(x):
     """The state's transcendental functions the plant needs: (cos beta, sin beta, cos alpha,
@@ -763,8 +832,26 @@ def moment_control_jacobian(x, el, xcg, T, B, off):
 def moment_control_jacobian_qbar(x, el, xcg, T, B, off, qbar):
     """:func:`moment_control_jacobian` at the dynamic pressure ``qbar`` (lbf/ft^2) the caller
     already has for this state."""
-    a = x[1] * RTOD
-    b = x[2] * RTOD
+    b0, b2, b4, b6, b8 = moment_control_jacobian_values(x[1], x[2], el, xcg, T, qbar)
+    B[off + 0] = b0
+    B[off + 1] = 0.0
+    B[off + 2] = b2
+    B[off + 3] = 0.0
+    B[off + 4] = b4
+    B[off + 5] = 0.0
+    B[off + 6] = b6
+    B[off + 7] = 0.0
+    B[off + 8] = b8
+
+
+@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+def moment_control_jacobian_values(alpha, beta, el, xcg, T, qbar):
+    """The five entries of B_f that are not zero by structure (row-major 0, 2, 4, 6, 8:
+    dpdot/daileron, dpdot/drudder, dqdot/delevator, drdot/daileron, drdot/drudder) at angles
+    ``alpha``, ``beta`` (rad), elevator ``el`` (deg) and dynamic pressure ``qbar``; a pure
+    function, so that the lane-block engine evaluates it for eight states at once."""
+    a = alpha * RTOD
+    b = beta * RTOD
     ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
     ke, _ = _cell(el, DE0_DEG, DDE_DEG, N_DE)
     ks, ts = _cell(b, BETA0_DEG, DBETA_DEG, N_BETA)
@@ -779,15 +866,13 @@ def moment_control_jacobian_qbar(x, el, xcg, T, B, off, qbar):
     dcm_de += -0.19 / 25.0 * (XCG_REF - xcg)
     qsb = qbar * S_FT2 * B_FT
     qsc = qbar * S_FT2 * CBAR_FT
-    B[off + 0] = qsb * (C3 * dcl_da + C4 * dcn_da)
-    B[off + 1] = 0.0
-    B[off + 2] = qsb * (C3 * dcl_dr + C4 * dcn_dr)
-    B[off + 3] = 0.0
-    B[off + 4] = C7 * qsc * dcm_de
-    B[off + 5] = 0.0
-    B[off + 6] = qsb * (C4 * dcl_da + C9 * dcn_da)
-    B[off + 7] = 0.0
-    B[off + 8] = qsb * (C4 * dcl_dr + C9 * dcn_dr)
+    return (
+        qsb * (C3 * dcl_da + C4 * dcn_da),
+        qsb * (C3 * dcl_dr + C4 * dcn_dr),
+        C7 * qsc * dcm_de,
+        qsb * (C4 * dcl_da + C9 * dcn_da),
+        qsb * (C4 * dcl_dr + C9 * dcn_dr),
+    )
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")

@@ -112,9 +112,10 @@ def observe_pair_into(
     write_derivative(xd, d)
     if pair:
         write_derivative(xd2, d2)
+    ws = observe_state(x, d, d2, surfaces[0], xcg, T, trig, plant, pair)
     observe_from_plant(
-        x, surfaces, target, target_vh, target_vv, cos_heading, sin_heading, xcg, T, xd, obs, scales, air, xd2,
-        obs2, scales2, pair, trig, plant,
+        x, surfaces, target, target_vh, target_vv, cos_heading, sin_heading, xd, obs, scales, air, xd2, obs2,
+        scales2, pair, trig, plant, ws,
     )  # fmt: skip
 
 
@@ -139,6 +140,36 @@ def observe_plant(x, throttle, surfaces, xcg, T, air, trig, scales, scales2, pai
     return d, d2, (aux[0], aux[1], aux[2], aux[3], aux[4], aux[5], aux2[3], aux2[4], aux2[5], terms[0][8])
 
 
+STATE_SIZE = 21
+"""Length of :func:`observe_state`'s result."""
+
+
+@njit(cache=_CACHE, inline="always")
+def observe_state(x, d, d2, elevator, xcg, T, trig, plant, pair):
+    """The part of an observation that depends on the chaser alone, after its plant
+    evaluation (:func:`observe_plant`'s ``d``, ``d2`` and ``plant``): the wind-axis angles,
+    rates, cosines and sines of :func:`smigc.frames.wind_axis_angles_trig` from ``d`` (12
+    values), the wind-axis rates from ``d2`` when ``pair`` (else zeros, 3), the nominal
+    lift-curve slope (1) and the five entries of B_f that are not zero (5), at the still-air
+    dynamic pressure. A pure function, like :func:`observe_plant`: the lane-block engine
+    evaluates it for eight states at once, with the same bits."""
+    qbar, vt_a = plant[0], plant[9]
+    cb, sb, ca, sa, st, ct, sf, cf = trig[0], trig[1], trig[2], trig[3], trig[4], trig[5], trig[6], trig[7]
+    w = wind_axis_angles_trig(x, d, ca, sa, cb, sb, cf, sf, ct, st)
+    if pair:
+        r2 = wind_axis_rates(x, d2, ca, sa, cb, sb, w[6], w[7], w[10], w[11])
+    else:
+        r2 = (0.0, 0.0, 0.0)
+    vt, alpha = x[0], x[1]
+    slope = kernels.lift_curve_slope_trig(vt, alpha, x[2], x[7], elevator, T, ca, sa)
+    qbar_still = qbar if vt_a == vt else qbar * ((vt / vt_a) * (vt / vt_a))
+    bf = kernels.moment_control_jacobian_values(alpha, x[2], elevator, xcg, T, qbar_still)
+    return (
+        w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7], w[8], w[9], w[10], w[11], r2[0], r2[1], r2[2], slope,
+        bf[0], bf[1], bf[2], bf[3], bf[4],
+    )  # fmt: skip
+
+
 @njit(cache=_CACHE, inline="always")
 def write_derivative(xd, d):
     """The 13-tuple ``d`` into the array ``xd``."""
@@ -148,16 +179,17 @@ def write_derivative(xd, d):
 
 @njit(cache=_CACHE, inline="always")
 def observe_from_plant(
-    x, surfaces, target, target_vh, target_vv, cos_heading, sin_heading, xcg, T, xd, obs, scales, air, xd2, obs2,
-    scales2, pair, trig, plant,
+    x, surfaces, target, target_vh, target_vv, cos_heading, sin_heading, xd, obs, scales, air, xd2, obs2, scales2,
+    pair, trig, plant, ws,
 ):  # fmt: skip
     """:func:`observe_pair_into` after its plant evaluation: ``xd`` (and ``xd2`` when
-    ``pair``) hold the derivatives, ``plant`` the other values of :func:`observe_plant`."""
+    ``pair``) hold the derivatives, ``plant`` the other values of :func:`observe_plant` and
+    ``ws`` those of :func:`observe_state`."""
     qbar, mach, thrust, cx, cy, cz, cx2, cy2, cz2, vt_a = plant
-    cb, sb, ca, sa, st, ct, sf, cf = trig[0], trig[1], trig[2], trig[3], trig[4], trig[5], trig[6], trig[7]
-    gamma, lam, mu, gdot, ldot_cg, mudot, cg, sg, cl, sl, cm, sm = wind_axis_angles_trig(
-        x, xd, ca, sa, cb, sb, cf, sf, ct, st
-    )
+    cb, sb, ca, sa = trig[0], trig[1], trig[2], trig[3]
+    gamma, lam, mu, gdot, ldot_cg, mudot, cg, sg, cl, sl, cm, sm = (
+        ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10], ws[11],
+    )  # fmt: skip
     vt = x[0]
     alpha = x[1]
     beta = x[2]
@@ -174,7 +206,7 @@ def observe_from_plant(
     obs[OBS.r_rps] = x[8]
     obs[OBS.thrust_lbf] = thrust
     obs[OBS.qbar_area_lbf] = qs
-    obs[OBS.lift_slope_per_rad] = kernels.lift_curve_slope_trig(vt, alpha, beta, x[7], surfaces[0], T, ca, sa)
+    obs[OBS.lift_slope_per_rad] = ws[15]
     obs[OBS.altitude_ft] = x[11]
     obs[OBS.mach] = mach
     obs[OBS.elevator_deg] = surfaces[0]
@@ -215,13 +247,13 @@ def observe_from_plant(
     # atan2 of the LOS's off-axis and along-axis parts: exact near zero, where acos(x_r / R)
     # loses half the digits (its resolution there is sqrt(eps), 1.5e-8 rad)
     obs[OBS.los_error_rad] = math.atan2(math.sqrt(yr * yr + zr * zr), xr)
-    qbar_still = qbar if vt_a == vt else qbar * ((vt / vt_a) * (vt / vt_a))  # B_f: still-air q
-    kernels.moment_control_jacobian_qbar(x, surfaces[0], xcg, T, obs, BF, qbar_still)
+    obs[BF + 0], obs[BF + 1], obs[BF + 2] = ws[16], 0.0, ws[17]
+    obs[BF + 3], obs[BF + 4], obs[BF + 5] = 0.0, ws[18], 0.0
+    obs[BF + 6], obs[BF + 7], obs[BF + 8] = ws[19], 0.0, ws[20]
     if pair:
         for i in range(OBS_SIZE):
             obs2[i] = obs[i]
-        gdot, ldot_cg, mudot = wind_axis_rates(x, xd2, ca, sa, cb, sb, cg, sg, cm, sm)
-        _scaled_part(obs2, x, xd2, gdot, ldot_cg, mudot, qbar, thrust, cx2, cy2, cz2, ca, sa, cb, sb, scales2[2])
+        _scaled_part(obs2, x, xd2, ws[12], ws[13], ws[14], qbar, thrust, cx2, cy2, cz2, ca, sa, cb, sb, scales2[2])
 
 
 @njit(cache=_CACHE, inline="always")
