@@ -1448,8 +1448,8 @@ def jsbsim_rates(ctx: Context) -> dict | None:
     return res
 
 
-BRACKET_ROUNDS = 3
-"""JSBSim flights per bracket measurement (best of): 130 s at 100 Hz, ~0.2 s each."""
+BRACKET_ROUNDS = 5
+"""JSBSim flights per bracket measurement (best of): 130 s at 100 Hz, 0.13-0.25 s each."""
 
 
 def jsbsim_bracket(ctx: Context, label: str) -> float | None:
