@@ -164,10 +164,10 @@ def _vs_jsbsim(ctx: Context, rate: float, bracket=None) -> dict:
     (the host's speed at that time), else of the run's first JSBSim measurement."""
     mid = _bracket_mean(bracket)
     if mid is not None:
-        lo, hi = (_sim_rate(v) for v in bracket)
+        before, after = (_sim_rate(v) for v in bracket)
         return {
             "ratio": rate / mid,
-            "ratio_desc": f"x one JSBSim process measured just before and after ({lo} and {hi} sim-s/s)",
+            "ratio_desc": f"x one JSBSim process measured just before and after ({before} and {after} sim-s/s)",
         }
     ref, _ = jsbsim_reference(ctx)
     if ref is None:
@@ -225,7 +225,8 @@ def kernel_rate(ctx: Context) -> list[Row]:
                 "eng-s/s",
                 repeats=p["repeats"],
                 target_min=KERNEL_GOAL,
-                note=f"{_point_note(p)}; goal 21,700 = 10,000 x 130 s in 60 s; JSBSim: {ref_desc}",
+                note=f"{_point_note(p)}; goal 21,700 = 10,000 x 130 s in 60 s; the run's first JSBSim "
+                f"measurement: {ref_desc}",
                 extra={k: v for k, v in p.items() if k != "cpu_note"},
                 **_vs_jsbsim(ctx, p["rate"], p.get("jsbsim_bracket")),
             )
@@ -319,8 +320,8 @@ def end_to_end(ctx: Context) -> list[Row]:
         for n in sizes:
             out = Path(tmp) / f"n{n}"
             cmd, _ = _smigc_cmd("montecarlo", "paper-dispersed", "--n", str(n), "--out", str(out))
-            load = os.getloadavg()[0]
             before = jsbsim_bracket(ctx, f"before e2e N={n}")
+            load = os.getloadavg()[0]
             wall, cpu = _timed_cli(cmd)
             bracket = [before, jsbsim_bracket(ctx, f"after e2e N={n}")]
             summary = json.loads((out / "summary.json").read_text())
@@ -357,7 +358,7 @@ def end_to_end(ctx: Context) -> list[Row]:
                     f"  as a rate: N = {n:,} x 130 s / wall",
                     rate,
                     "eng-s/s",
-                    note=f"JSBSim: {ref_desc}",
+                    note=f"the run's first JSBSim measurement: {ref_desc}",
                     **_vs_jsbsim(ctx, rate, bracket),
                 )
             )

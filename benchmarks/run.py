@@ -281,8 +281,9 @@ def jsbsim_drift(ctx: Context) -> str:
     text = (
         f"JSBSim drift: one JSBSim process was measured {len(log)} times around the throughput figures, "
         f"{lo:,.0f} to {hi:,.0f} sim-s/s ({hi / lo - 1:.0%} apart; slowest {slow[0]!r} at {slow[1]:.0f} s, "
-        f"fastest {fast[0]!r} at {fast[1]:.0f} s). Each throughput ratio uses the two measurements around its "
-        "own figure."
+        f"fastest {fast[0]!r} at {fast[1]:.0f} s). Each wall-time ratio to JSBSim (and its >= 25x goal row) "
+        "uses the two measurements around its own figure; the CPU-time estimates use the run's first JSBSim "
+        "measurement, per CPU-second."
     )
     return "\n".join(textwrap.wrap(text, WIDTH))
 

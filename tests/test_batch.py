@@ -104,6 +104,14 @@ CASES = {
         sensors__position_m=2.0,
     ),
     "tiny-0.05s": dict(simulation__duration_s=0.05),
+    "model-error-ppgdi": dict(  # model error without noise: the observation's pair pass, given by the lanes
+        simulation__duration_s=20.0,
+        controller__kind="ppg-di",
+        model__aero_scale=0.95,
+        model__control_scale=1.1,
+        model__mass_scale=0.9,
+        model__inertia_scale=1.05,
+    ),
 }
 NAMES = list(CASES)
 UNTRIMMABLE = NAMES.index("untrimmable-40mps")

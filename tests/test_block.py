@@ -9,6 +9,7 @@ enough that a stage's angle leaves the series' range (the scalar fallback).
 from __future__ import annotations
 
 import platform
+import re
 
 import numpy as np
 import pytest
@@ -24,6 +25,13 @@ from smigc.sim import pack
 
 T = packed_tables()
 DT = 0.01
+LIBM = r"\$(sin|cos|tan|atan2?|asin|acos|pow|exp|expm1|log|log1p|floor|sqrt|hypot|tanh)\b"
+"""A libm function referenced in numba's assembly: it calls them through a register loaded
+with the symbol's address (``movabsq $atan2, %r14; callq *%r14``), never as ``call atan2``."""
+
+
+def _libm_calls(asm: str) -> list[str]:
+    return sorted(set(re.findall(LIBM, asm)))
 
 
 @njit(cache=True)
@@ -126,8 +134,7 @@ def test_the_lane_stage_is_vectorised():
     scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd", "vdivsd"))
     assert packed > 200, (packed, scalar)
     assert packed > 5 * scalar, (packed, scalar)
-    for fn in ("sin", "cos", "pow", "atan"):
-        assert f"call{fn}" not in asm.replace("\t", "").replace(" ", ""), fn
+    assert _libm_calls(asm) == []
 
 
 def test_the_lanes_sines_and_cosines_are_the_scalar_codes_and_vectorised():
@@ -152,8 +159,7 @@ def test_the_lanes_sines_and_cosines_are_the_scalar_codes_and_vectorised():
     scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd"))
     assert packed > 50, (packed, scalar)
     assert packed > 5 * scalar, (packed, scalar)
-    for fn in ("sin", "cos", "floor"):
-        assert f"call{fn}" not in asm.replace("\t", "").replace(" ", ""), fn
+    assert _libm_calls(asm) == []
 
 
 @njit(cache=True)
@@ -213,5 +219,17 @@ def test_the_lanes_plant_evaluation_is_vectorised():
     scalar = sum(asm.count(op) for op in ("vmulsd", "vaddsd", "vsubsd", "vdivsd"))
     assert packed > 150, (packed, scalar)
     assert packed > 5 * scalar, (packed, scalar)
-    for fn in ("sin", "cos", "pow", "atan"):
-        assert f"call{fn}" not in asm.replace("\t", "").replace(" ", ""), fn
+    assert _libm_calls(asm) == []
+
+
+def test_the_libm_detector_sees_a_call():
+    """The assembly checks above can fail: a lane loop that calls libm's atan2 is caught."""
+    import math
+
+    def loop(A, B):
+        for c in range(block.LANES):
+            B[c] = math.atan2(A[c], A[block.LANES + c])
+
+    fresh = njit(**block.LANE_KERNEL)(loop)
+    fresh(np.ones(2 * block.LANES), np.zeros(block.LANES))
+    assert _libm_calls(next(iter(fresh.inspect_asm().values()))) == ["atan2"]

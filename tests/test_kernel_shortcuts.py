@@ -234,41 +234,63 @@ def test_wrap_angle_is_exact_inside_and_reduces_by_whole_turns_outside():
     assert math.isnan(wrap_angle(math.nan))
 
 
-@njit(cache=False)
-def _atan2_many(y, x, out):
+def _atan2_loop(y, x, out):
     for i in range(y.shape[0]):
         out[i] = kernels.atan2(y[i], x[i])
+
+
+_atan2_many = njit(cache=False)(_atan2_loop)
+
+
+@njit(cache=False)
+def _libm_atan2_many(y, x, out):
+    for i in range(y.shape[0]):
+        out[i] = math.atan2(y[i], x[i])
 
 
 def test_atan2_is_within_one_ulp_of_libm_in_every_quadrant():
     """kernels.atan2 (the wind-axis angles, in arithmetic that vectorises) against libm: within
     one ulp over every quadrant, ratios from 1e-40 to 1e40, both sides of each reduction
     interval's edge (7/16, 11/16, 19/16, 39/16) and of the diagonal; exact on the axes and for
-    libm's signed zeros, and pi/2 to the bit for ratios beyond 2^60 whatever the sign of x."""
+    libm's signed zeros, and pi/2 to the bit for ratios beyond 2^60 whatever the sign of x (as
+    glibc; fdlibm gives the double above pi/2 for x < 0). Compiled as the lane loops are, it
+    gives the same bits."""
     rng = np.random.default_rng(21)
     n = 200_000
     y = [rng.normal(size=n), rng.normal(size=n) * 10.0 ** rng.uniform(-20, 20, n)]
     x = [rng.normal(size=n), rng.normal(size=n) * 10.0 ** rng.uniform(-20, 20, n)]
     for edge in (7 / 16, 11 / 16, 19 / 16, 39 / 16, 1.0):
         t = edge * (1.0 + rng.uniform(-1e-6, 1e-6, 20_000))
-        t[:2] = np.nextafter(edge, 0.0), edge
         sx, sy = rng.choice([-1.0, 1.0], t.size), rng.choice([-1.0, 1.0], t.size)
         scale = 10.0 ** rng.uniform(-5, 5, t.size)
+        scale[:4] = 1.0  # |y / x| exactly the edge and the double below it
+        t[:4] = np.nextafter(edge, 0.0), edge, np.nextafter(edge, 0.0), edge
         y.append(sy * t * scale)
         x.append(sx * scale)
     y, x = np.concatenate(y), np.concatenate(x)
-    got = np.empty_like(y)
+    got, want = np.empty_like(y), np.empty_like(y)
     _atan2_many(y, x, got)
-    want = np.arctan2(y, x)
+    _libm_atan2_many(y, x, want)  # glibc's, as the observation took it before 0.5.2
     ulps = np.abs(got - want) / np.spacing(np.abs(want))
     assert ulps.max() <= 1.0, (y[np.argmax(ulps)], x[np.argmax(ulps)], ulps.max())
     assert np.mean(got != want) < 0.25  # fdlibm against glibc: ~15 % differ by one ulp
+    # the lane loops' compile recipe (fast-math nsz, numpy error model, vectorised): the same bits
+    from smigc import block
+
+    lanes = np.empty_like(y)
+    njit(**block.LANE_KERNEL)(_atan2_loop)(y, x, lanes)
+    assert np.array_equal(lanes, got)
     exact = [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (0.0, -3.0), (-0.0, -3.0), (0.0, 2.0), (5.0, 0.0),
              (-5.0, -0.0), (1.0, 1.0), (-1.0, -1.0), (1.0, -1.0), (1e300, 1e-300), (1.0, -1e-300), (-1e-300, -1.0),
              (1e-300, 1e300)]  # fmt: skip
     for a, b in exact:
         assert kernels.atan2(a, b) == math.atan2(a, b), (a, b)
         assert math.copysign(1.0, kernels.atan2(a, b)) == math.copysign(1.0, math.atan2(a, b)), (a, b)
+    ey, ex = np.array([a for a, _ in exact]), np.array([b for _, b in exact])
+    scalar, lanes = np.empty_like(ey), np.empty_like(ey)
+    _atan2_many(ey, ex, scalar)
+    njit(**block.LANE_KERNEL)(_atan2_loop)(ey, ex, lanes)
+    assert np.array_equal(lanes.view(np.int64), scalar.view(np.int64))  # signed zeros too
 
 
 @njit(cache=False)

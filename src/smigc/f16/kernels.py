@@ -432,7 +432,8 @@ _AT = (
 _PI_HI = 3.1415926535897931160e00
 _PI_LO = 1.2246467991473531772e-16
 _ATAN_VERTICAL = 2.0**60
-"""|y / x| above which atan2 is pi/2 to the last bit, whatever the sign of x (fdlibm)."""
+"""|y / x| above which atan2 is pi/2 to the last bit, whatever the sign of x (as glibc's and
+FreeBSD's; Sun's fdlibm of 1993 gives the double above pi/2 there when x < 0)."""
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
@@ -445,7 +446,8 @@ def atan2(y, x):
     angles eight at a time with the scalar code's bits. t = |y / x| is reduced to |t'| <=
     7/16 around 0, 1/2, 1, 3/2 or infinity (atan t = atan c + atan((t - c) / (1 + c t))), and
     the polynomial's result goes to the quadrant of (x, y) as fdlibm does, signed zeros
-    included (atan2(+-0, -0) = +-pi, atan2(+-0, +0) = +-0).
+    included (atan2(+-0, -0) = +-pi, atan2(+-0, +0) = +-0). Not for infinities or NaN (the
+    observation's state is finite).
     """
     ax = abs(x)
     ay = abs(y)
