@@ -1384,6 +1384,16 @@ def _jsbsim_fdm(jsbsim, dt):
     return fdm
 
 
+def _jsbsim_flight(fdm, n: int) -> tuple[float, float, bool]:
+    """One flight of ``n`` steps from the trimmed initial condition: (wall s, CPU s, trimmed)."""
+    trimmed = _jsbsim_reset(fdm)
+    c0 = time.process_time()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fdm.run()
+    return time.perf_counter() - t0, time.process_time() - c0, trimmed
+
+
 def _jsbsim_reset(fdm) -> bool:
     fdm.run_ic()
     try:
@@ -1416,14 +1426,10 @@ def jsbsim_rates(ctx: Context) -> dict | None:
     trimmed = {}
     for _ in range(rounds):
         for k, fdm in fdms.items():
-            trimmed[k] = _jsbsim_reset(fdm)
             n = round(duration / cases[k])
-            c0 = time.process_time()
-            t0 = time.perf_counter()
-            for _ in range(n):
-                fdm.run()
-            samples[k].append(time.perf_counter() - t0)
-            cpu[k].append(time.process_time() - c0)
+            wall, used, trimmed[k] = _jsbsim_flight(fdm, n)
+            samples[k].append(wall)
+            cpu[k].append(used)
             out[k] = (fdm["position/h-sl-ft"] / FT_PER_M, fdm["velocities/vt-fps"] / FT_PER_M, n)
         fdm = fdms["100"]
         t0 = time.perf_counter()
@@ -1469,14 +1475,7 @@ def jsbsim_bracket(ctx: Context, label: str) -> float | None:
     fdm = ctx.cache.get("jsbsim_bracket_fdm")
     if fdm is None:
         fdm = ctx.cache["jsbsim_bracket_fdm"] = _jsbsim_fdm(jsbsim, 0.01)
-    n = 13_000
-    best = math.inf
-    for _ in range(BRACKET_ROUNDS):
-        _jsbsim_reset(fdm)
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fdm.run()
-        best = min(best, time.perf_counter() - t0)
+    best = min(_jsbsim_flight(fdm, 13_000)[0] for _ in range(BRACKET_ROUNDS))
     rate = 130.0 / best
     log = ctx.cache.setdefault("jsbsim_brackets", [])
     t0 = ctx.cache.setdefault("jsbsim_bracket_t0", time.perf_counter())

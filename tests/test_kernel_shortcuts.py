@@ -277,8 +277,9 @@ def test_atan2_is_within_one_ulp_of_libm_in_every_quadrant():
     # the lane loops' compile recipe (fast-math nsz, numpy error model, vectorised): the same bits
     from smigc import block
 
+    lanes_fn = njit(**block.LANE_KERNEL)(_atan2_loop)
     lanes = np.empty_like(y)
-    njit(**block.LANE_KERNEL)(_atan2_loop)(y, x, lanes)
+    lanes_fn(y, x, lanes)
     assert np.array_equal(lanes, got)
     exact = [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (0.0, -3.0), (-0.0, -3.0), (0.0, 2.0), (5.0, 0.0),
              (-5.0, -0.0), (1.0, 1.0), (-1.0, -1.0), (1.0, -1.0), (1e300, 1e-300), (1.0, -1e-300), (-1e-300, -1.0),
@@ -289,7 +290,7 @@ def test_atan2_is_within_one_ulp_of_libm_in_every_quadrant():
     ey, ex = np.array([a for a, _ in exact]), np.array([b for _, b in exact])
     scalar, lanes = np.empty_like(ey), np.empty_like(ey)
     _atan2_many(ey, ex, scalar)
-    njit(**block.LANE_KERNEL)(_atan2_loop)(ey, ex, lanes)
+    lanes_fn(ey, ex, lanes)
     assert np.array_equal(lanes.view(np.int64), scalar.view(np.int64))  # signed zeros too
 
 
