@@ -220,9 +220,7 @@ def test_each_campaign_member_flies_its_own_turbulence_unless_the_seed_is_disper
 
 
 def test_a_batch_in_real_air_flies_each_member_as_its_single_run():
-    """Enough members that the lane engine takes its vector paths (its RK4 stages, the next step
-    start's sines and cosines, and the observation's plant evaluation, which it hands on only
-    to steps without an air-block update): each member's history equals its single run's, bit
+    """Each member of a batch (several to a thread's queue) equals its single run's history, bit
     for bit, in steady wind, in turbulence updated every 1, 2 and 3 steps (both models), and in
     turbulence with model error and sensor noise."""
     short = {"duration_s": 8.0}

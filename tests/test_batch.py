@@ -104,7 +104,7 @@ CASES = {
         sensors__position_m=2.0,
     ),
     "tiny-0.05s": dict(simulation__duration_s=0.05),
-    "model-error-ppgdi": dict(  # model error without noise: the observation's pair pass, given by the lanes
+    "model-error-ppgdi": dict(  # model error without noise: the observation's pair pass
         simulation__duration_s=20.0,
         controller__kind="ppg-di",
         model__aero_scale=0.95,

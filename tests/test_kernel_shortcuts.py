@@ -253,8 +253,7 @@ def test_atan2_is_within_one_ulp_of_libm_in_every_quadrant():
     one ulp over every quadrant, ratios from 1e-40 to 1e40, both sides of each reduction
     interval's edge (7/16, 11/16, 19/16, 39/16) and of the diagonal; exact on the axes and for
     libm's signed zeros, and pi/2 to the bit for ratios beyond 2^60 whatever the sign of x (as
-    glibc; fdlibm gives the double above pi/2 for x < 0). Compiled as the lane loops are, it
-    gives the same bits."""
+    glibc; fdlibm gives the double above pi/2 for x < 0)."""
     rng = np.random.default_rng(21)
     n = 200_000
     y = [rng.normal(size=n), rng.normal(size=n) * 10.0 ** rng.uniform(-20, 20, n)]
@@ -274,24 +273,12 @@ def test_atan2_is_within_one_ulp_of_libm_in_every_quadrant():
     ulps = np.abs(got - want) / np.spacing(np.abs(want))
     assert ulps.max() <= 1.0, (y[np.argmax(ulps)], x[np.argmax(ulps)], ulps.max())
     assert np.mean(got != want) < 0.25  # fdlibm against glibc: ~15 % differ by one ulp
-    # the lane loops' compile recipe (fast-math nsz, numpy error model, vectorised): the same bits
-    from smigc import block
-
-    lanes_fn = njit(**block.LANE_KERNEL)(_atan2_loop)
-    lanes = np.empty_like(y)
-    lanes_fn(y, x, lanes)
-    assert np.array_equal(lanes, got)
     exact = [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (0.0, -3.0), (-0.0, -3.0), (0.0, 2.0), (5.0, 0.0),
              (-5.0, -0.0), (1.0, 1.0), (-1.0, -1.0), (1.0, -1.0), (1e300, 1e-300), (1.0, -1e-300), (-1e-300, -1.0),
              (1e-300, 1e300)]  # fmt: skip
     for a, b in exact:
         assert kernels.atan2(a, b) == math.atan2(a, b), (a, b)
         assert math.copysign(1.0, kernels.atan2(a, b)) == math.copysign(1.0, math.atan2(a, b)), (a, b)
-    ey, ex = np.array([a for a, _ in exact]), np.array([b for _, b in exact])
-    scalar, lanes = np.empty_like(ey), np.empty_like(ey)
-    _atan2_many(ey, ex, scalar)
-    lanes_fn(ey, ex, lanes)
-    assert np.array_equal(lanes.view(np.int64), scalar.view(np.int64))  # signed zeros too
 
 
 @njit(cache=False)

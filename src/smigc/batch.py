@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from smigc import block
 from smigc import engine as E
 from smigc.f16.tables import packed_tables
 from smigc.metrics import METRIC_NAMES, metrics_from_accumulators
@@ -29,6 +28,9 @@ from smigc.sim import LATE_WINDOW_START_S, ensure_compiled, pack, stop_message
 
 SUB_BATCH = 512
 """Engagements per compiled call: bounds history memory and paces the progress bar."""
+QUEUES_PER_THREAD = 4
+"""Queues a sub-batch is split into per thread: members that stop early leave a thread idle
+for at most about a quarter of its share."""
 
 
 @dataclass
@@ -195,23 +197,23 @@ def threads() -> int:
 
 
 def fly_arrays(step_fn, S, C, P, T, LP, LS, AP, AS, M, rows: int, hist) -> None:
-    """Fly every row of the stacked arrays through the lane-block engine (:func:`smigc.block.run_lanes`),
-    in parallel threads.
+    """Fly every row of the stacked arrays (one engagement a row) through the single run's
+    loop (:func:`smigc.engine.run_rows`), on numba's number of threads.
 
-    The rows are split into contiguous queues, two per thread (one on one thread), so that a
-    thread that draws short engagements takes another queue; each queue keeps its
-    :data:`smigc.block.LANES` lanes busy until it runs dry. All rows fly in real air or all in still air (``AP`` one
-    float wide): the batch groups them.
+    The rows are split into contiguous queues, four per thread (one on one thread), so that a
+    thread that draws short engagements takes another queue. All rows fly in real air or all
+    in still air (``AP`` one float wide): the batch groups them. ``rows`` is the history's
+    row count (unused here: ``hist`` carries it).
     """
-    run = block.kernel()
+    run = E.rows_kernel()
     air_fn = E.air_kernel(AP.shape[1] > 1)
     m = S.shape[0]
-    n_threads = min(threads(), max(1, m // block.LANES))
-    size = m if n_threads == 1 else max(block.LANES, -(-m // (2 * n_threads)))
+    n_threads = min(threads(), m)
+    size = m if n_threads == 1 else max(1, -(-m // (QUEUES_PER_THREAD * n_threads)))
     queues = [np.arange(i, min(i + size, m), dtype=np.int64) for i in range(0, m, size)]
 
     def one(queue: np.ndarray) -> None:
-        run(step_fn, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, rows, hist)
+        run(step_fn, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, hist)
 
     if n_threads <= 1:
         for q in queues:
@@ -225,7 +227,7 @@ def fly_arrays(step_fn, S, C, P, T, LP, LS, AP, AS, M, rows: int, hist) -> None:
 def _fly(members, packed, scenarios, T, histories, status, messages, controllers, tuning, metrics, hist_out):
     m = len(members)
     law0 = packed[members[0]].controller
-    ensure_compiled(law0, lanes=True)
+    ensure_compiled(law0, batch=True)
     S = np.stack([packed[i].state for i in members])
     C = np.stack([packed[i].controller_state for i in members])
     P = np.stack([packed[i].params for i in members])

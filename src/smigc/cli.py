@@ -118,14 +118,14 @@ def law_title(name: str) -> str:
     return title(name)
 
 
-def _prepare(laws, scenario=None, *, lanes: bool = False) -> None:
+def _prepare(laws, scenario=None, *, batch: bool = False) -> None:
     """Compile (or load) the loop, the laws' steps, (in real air) the air model and (for a
-    batch, ``lanes``) the lane-block loop before any run, showing the time it takes."""
+    ``batch``) the loop's batch wrapper before any run, showing the time it takes."""
     from smigc.compile_progress import compile_with_progress
     from smigc.sim import pack_air
 
     air = scenario is not None and pack_air(scenario)[0].size > 1
-    compile_with_progress(laws, air=air, lanes=lanes)
+    compile_with_progress(laws, air=air, batch=batch)
 
 
 def _split_laws(text: str) -> list[str]:
@@ -280,7 +280,7 @@ def _cmd_montecarlo(args) -> int:
         laws = ("ppg-di", "smigc")
     else:
         laws = (args.controller or base.controller.kind,)
-    _prepare([base.law(spec) for spec in laws], base, lanes=True)
+    _prepare([base.law(spec) for spec in laws], base, batch=True)
     settle_heap()
     campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")

@@ -20,11 +20,11 @@ def loop_is_cached() -> bool:
     return E.is_compiled() or _in_cache(E.run_steps)
 
 
-def lanes_are_cached() -> bool:
-    """True when numba's cache holds an up-to-date lane-block loop (the batches' loop)."""
-    from smigc import block
+def batch_is_cached() -> bool:
+    """True when numba's cache holds an up-to-date batch wrapper of the loop (:func:`smigc.engine.run_rows`)."""
+    from smigc import engine as E
 
-    return block.is_compiled() or _in_cache(block.run_lanes)
+    return E.is_loaded(E.run_rows) or _in_cache(E.run_rows)
 
 
 def _in_cache(dispatcher) -> bool:
@@ -35,7 +35,7 @@ def _in_cache(dispatcher) -> bool:
         return False
 
 
-def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False, lanes: bool = False) -> float:
+def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False, batch: bool = False) -> float:
     """Compile or load the loop and the laws' steps; returns the seconds it took.
 
     On a TTY a timer counts while it works (from the first second on); elsewhere a
@@ -46,7 +46,7 @@ def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False, lan
     stream = sys.stderr if stream is None else stream
     laws = list(laws)
     tty = hasattr(stream, "isatty") and stream.isatty()
-    cold = not loop_is_cached() or (lanes and not lanes_are_cached())
+    cold = not loop_is_cached() or (batch and not batch_is_cached())
     done = threading.Event()
     start = time.perf_counter()
     what = "compiling the engagement loop (first run on this machine; numba caches it)" if cold else "loading kernels"
@@ -66,7 +66,7 @@ def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False, lan
         print(f"smigc: {what}...", file=stream, flush=True)
     try:
         for law in laws:
-            ensure_compiled(law, notify=False, lanes=lanes)
+            ensure_compiled(law, notify=False, batch=batch)
         if air:
             from smigc import engine
 

@@ -33,8 +33,6 @@ from smigc.air.kernels import AIR_OUT_SIZE
 from smigc.f16 import kernels
 from smigc.f16.actuators import BANDWIDTH_RPS, POSITION_LIMIT_DEG, RATE_LIMIT_DPS, actuator_rate, clip
 from smigc.laws.context import (
-    PLANT_SIZE,
-    STATE_SIZE,
     observe_from_plant,
     observe_plant,
     observe_state,
@@ -326,9 +324,8 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0,
     stages take theirs by angle addition from them, ``kernels.stage_trig``) and the target
     heading's last cosine and sine ``memo`` (heading, cos, sin).
 
-    One loop over the four stages with one plant call site: written so, the step is ~50 ns
-    cheaper than the same arithmetic through the stage helpers below (which the lane engine
-    uses, and which tests/test_block.py holds to these bits)."""
+    One loop over the four stages with one plant call site, so that the plant derivative is
+    compiled once."""
     tmp = work[4]
     active = t + 0.5 * dt >= P[P_TGT_START]
     actuators = P[P_ACTUATORS] > 0.5
@@ -361,60 +358,6 @@ def _rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0,
         target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
     memo[0], memo[1], memo[2] = heading, c_head, s_head
     rk4_finish(S, dt, work, actuators)
-
-
-@njit(cache=_CACHE, inline="always")
-def rk4_first_stage(S, cmd_surf, throttle, actuators, k, xd0, air):
-    """RK4's first stage of the chaser (model states and surfaces) into ``k`` from the plant
-    derivative ``xd0`` (13) at ``S``: only the power lag, the one part that depends on the new
-    throttle, is evaluated again (the surfaces do not jump when the actuators are on)."""
-    for i in range(12):
-        k[i] = xd0[i]
-    k[12] = kernels.power_dot(S[12], kernels.throttle_gearing(throttle))
-    _add_wind(k, air)
-    _surface_rates(S, cmd_surf, actuators, k)
-
-
-@njit(cache=_CACHE, inline="always")
-def rk4_chaser_stage(S, cmd_surf, throttle, P, T, h, prev, k, tmp, air, trig0, actuators):
-    """One RK4 stage of the chaser: ``k`` (its first S_TGT elements) at ``S + h prev``, using
-    ``tmp`` as the stage state; ``h`` = 0 is the first stage, at ``S`` itself (``prev`` unread)."""
-    for i in range(S_TGT):
-        tmp[i] = S[i] if h == 0.0 else S[i] + h * prev[i]
-    trig = kernels.stage_trig(S, trig0, tmp)  # at S itself: trig0, bit for bit
-    _plant_xdot(tmp, throttle, P, T, k[:13], air, trig)
-    _surface_rates(tmp, cmd_surf, actuators, k)
-
-
-@njit(cache=_CACHE, inline="always")
-def rk4_target_stages(S, P, t, dt, work, vh, vv, memo):
-    """The target's four RK4 stages (elements S_TGT.. of ``work[0..3]``). They depend on
-    nothing of the chaser's; a stage whose target heading equals the last one's, kept with
-    its cosine and sine in ``memo`` (heading, cos, sin: every stage of a straight flight, the
-    two midpoint stages of a steady turn), reuses them."""
-    active = t + 0.5 * dt >= P[P_TGT_START]
-    heading, c_head, s_head = memo[0], memo[1], memo[2]
-    for stage in range(4):
-        h = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
-        heading, c_head, s_head = rk4_target_stage(S, P, stage, h, t, active, work, vh, vv, heading, c_head, s_head)
-    memo[0], memo[1], memo[2] = heading, c_head, s_head
-
-
-@njit(cache=_CACHE, inline="always")
-def rk4_target_stage(S, P, stage, h, t, active, work, vh, vv, heading, c_head, s_head):
-    """The target's RK4 stage ``stage`` (at ``S + h work[stage - 1]``) into ``work[stage]``,
-    reusing the cosine and sine of the last ``heading`` when its heading is the same;
-    returns the heading with its cosine and sine."""
-    if stage == 0:
-        now = S[S_TGT + 3]
-    else:
-        now = S[S_TGT + 3] + h * work[stage - 1][S_TGT + 3]
-    if now != heading:
-        heading = now
-        c_head, s_head = math.cos(heading), math.sin(heading)
-    kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
-    target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, work[stage][S_TGT:])
-    return heading, c_head, s_head
 
 
 @njit(cache=_CACHE, inline="always")
@@ -532,9 +475,7 @@ def _closest_approach(S, xd, truth, dt):
 
 
 @njit(cache=_CACHE, inline="always")
-def _observe(
-    S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0, memo, given, R
-):
+def _observe(S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0, memo):
     """The truth (for stops, metrics and RK4's first stage) and what the law observes.
 
     The truth is the flown aircraft (the model perturbed by P's scales) at the true state;
@@ -546,11 +487,7 @@ def _observe(
     status or RUNNING. Both see the disturbance ``air``; the LOS and the target's velocity are
     taken relative to the steady air mass, the frame of the velocity axes (docs/air.md).
     The target heading's cosine and sine come from ``memo`` (heading, cos, sin) when the
-    heading is the one last seen, and are left there for RK4's first target stage. With
-    ``given``, the truth's plant evaluation (:func:`smigc.laws.context.observe_plant`) is
-    already in ``xd_truth``, in ``xd_obs`` when the pass is a pair, and in ``R`` with its
-    chaser-only part (:func:`smigc.laws.context.observe_state`): the lane-block engine
-    evaluates both for eight engagements at once at the end of their last step.
+    heading is the one last seen, and are left there for RK4's first target stage.
     """
     surfaces = S[S_SURF : S_SURF + 3]
     heading = S[S_TGT + 3]
@@ -566,20 +503,11 @@ def _observe(
         xd = xd_obs if sensed == 1 else xd_truth
         scales = nominal if sensed == 1 else flown
         trig = kernels.state_trig(x_meas) if sensed == 1 else trig0
-        if sensed == 0 and given:
-            plant = (R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8], R[9])
-            g = PLANT_SIZE
-            ws = (
-                R[g], R[g + 1], R[g + 2], R[g + 3], R[g + 4], R[g + 5], R[g + 6], R[g + 7], R[g + 8], R[g + 9],
-                R[g + 10], R[g + 11], R[g + 12], R[g + 13], R[g + 14], R[g + 15], R[g + 16], R[g + 17], R[g + 18],
-                R[g + 19], R[g + 20],
-            )  # fmt: skip
-        else:
-            d, d2, plant = observe_plant(x, C[C_THROTTLE], surfaces, P[P_XCG], T, air, trig, scales, nominal, pair)
-            write_derivative(xd, d)
-            if pair:
-                write_derivative(xd_obs, d2)
-            ws = observe_state(x, d, d2, surfaces[0], P[P_XCG], T, trig, plant, pair)
+        d, d2, plant = observe_plant(x, C[C_THROTTLE], surfaces, P[P_XCG], T, air, trig, scales, nominal, pair)
+        write_derivative(xd, d)
+        if pair:
+            write_derivative(xd_obs, d2)
+        ws = observe_state(x, d, d2, surfaces[0], P[P_XCG], T, trig, plant, pair)
         observe_from_plant(
             x, surfaces, S[S_TGT:], vh, vv, memo[1], memo[2], xd, obs if sensed == 1 else truth, scales, air, xd_obs,
             obs, nominal, pair, trig, plant, ws,
@@ -672,22 +600,47 @@ def run_steps(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist):
     return _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, np.empty(SCRATCH_SIZE))
 
 
+ROWS_SIGNATURE = types.void(
+    LAW_FUNCTION,
+    AIR_FUNCTION,
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    TABLES_TYPE,
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.int64[::1],
+    types.float64[:, :, ::1],
+)
+"""``run_rows(law, air, S, C, P, T, LP, LS, AP, AS, M, rows, hist)``: stacked engagements."""
+
+
+@njit(cache=_CACHE, nogil=True)
+def run_rows(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, rows, hist):
+    """Fly each engagement ``j`` in ``rows`` of the stacked arrays (one engagement per row) from
+    its first step to its end, through the single run's loop (:func:`_fly`): a batch member is
+    the same scenario flown alone, bit for bit. Releases the GIL, so that threads fly
+    disjoint ``rows`` at once; one scratch serves the rows in turn."""
+    W = np.empty(SCRATCH_SIZE)
+    for j in rows:
+        n_steps = int(P[j, P_N_STEPS])
+        _fly(law, air_fn, S[j], C[j], P[j], T, LP[j], LS[j], AP[j], AS[j], M[j], 0, n_steps + 1, hist[j], W)
+
+
 W_WORK = 3 + kernels.AIR_SIZE
 W_XD_TRUTH = W_WORK + 5 * S_SIZE
 W_CONST = W_XD_TRUTH + 3 * 13 + 2 * OBS_SIZE
 W_MEMO = W_CONST + 4
-W_PLANT = W_MEMO + 3
-W_GIVEN = W_PLANT + PLANT_SIZE + STATE_SIZE
-SCRATCH_SIZE = W_GIVEN + 1
+SCRATCH_SIZE = W_MEMO + 3
 """Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
 five stage vectors (from W_WORK), the truth's derivative (W_XD_TRUTH) and the observation's,
 the sensed state, the truth and the observation; from W_CONST what :func:`start_scratch`
 derives from P once per flight (the target's horizontal and vertical speeds, noisy sensors,
 model error), from W_MEMO the target heading last seen with its cosine and sine (the
-observation's and :func:`rk4_target_stages`': a straight target's are computed once); from
-W_PLANT the truth's plant values for the next observation, then its chaser-only values
-(:func:`smigc.laws.context.observe_state`), and at W_GIVEN whether they (and the derivatives
-at W_XD_TRUTH) are there (set by the lane-block engine only)."""
+observation's and RK4's target stages': a straight target's are computed once)."""
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -736,7 +689,7 @@ def _fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
 def start_scratch(W, P):
     """Start a flight's scratch ``W``: the disturbance zero (still air until the block first
     runs), what the step reads of ``P`` that never changes (at W_CONST) and no target heading
-    remembered (:func:`rk4_target_stages`)."""
+    remembered."""
     for i in range(kernels.AIR_SIZE):
         W[3 + i] = 0.0
     scratch_constants(W, P)
@@ -745,13 +698,12 @@ def start_scratch(W, P):
 @njit(cache=_CACHE, inline="always")
 def scratch_constants(W, P):
     """The part of :func:`start_scratch` that reads ``P`` (W_CONST), and no target heading or
-    plant values held (W_MEMO, W_GIVEN)."""
+    remembered (W_MEMO)."""
     W[W_CONST], W[W_CONST + 1] = _target_speeds(P)
     W[W_CONST + 2] = 1.0 if sensors.has_noise(P[P_SENSORS:]) else 0.0
     perturbed = not (P[P_AERO_SCALE] == P[P_CONTROL_SCALE] == P[P_MASS_SCALE] == P[P_INERTIA_SCALE] == 1.0)
     W[W_CONST + 3] = 1.0 if perturbed else 0.0
     W[W_MEMO] = math.nan
-    W[W_GIVEN] = 0.0
 
 
 @njit(cache=_CACHE, inline="always")
@@ -759,12 +711,10 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     """Everything of step ``k`` before the integration, for one engagement: the stop checks,
     the disturbance block (when ``air_now``), the observation, the law and range keeper
     (when ``law_now``), the clipped commands into ``W[0:3]``, the metrics and the history row.
-    ``trig`` is ``kernels.state_trig(S)`` (the lane-block engine computes it for eight
-    engagements at once, with the same bits).
+    ``trig`` is ``kernels.state_trig(S)``.
 
-    Returns the status: one other than RUNNING has been recorded in ``M`` and ends the flight. Shared by the
-    single-engagement loop (:func:`_fly`) and the lane-block loop (:mod:`smigc.block`), so
-    that both fly the same code; ``W`` is the engagement's scratch (:data:`SCRATCH_SIZE`).
+    Returns the status: one other than RUNNING has been recorded in ``M`` and ends the flight.
+    ``W`` is the engagement's scratch (:data:`SCRATCH_SIZE`).
     """
     n_steps, dt = int(P[P_N_STEPS]), P[P_DT]
     latency = int(P[P_LATENCY_STEPS])
@@ -788,12 +738,9 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
             air_fn(AP, AS, k // int(P[P_AIR_STEPS]), t, S[11], S[0], C[C_DISTANCE], air)
             kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
         memo = W[W_MEMO : W_MEMO + 3]
-        given = W[W_GIVEN] != 0.0 and not (air_on and air_now)
         status = _observe(
-            S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig, memo,
-            given, W[W_PLANT:W_GIVEN],
+            S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig, memo
         )  # fmt: skip
-    W[W_GIVEN] = 0.0
     seen = _delayed(C, obs, k, latency)
     if status == STATUS_RUNNING and law_now:
         status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)
@@ -882,6 +829,11 @@ def _air_kernel(air_on: bool):
         fn.compile(AIR_SIGNATURE)
         _AIR_READY[air_on] = fn
     return _AIR_READY[air_on]
+
+
+def rows_kernel():
+    """:func:`run_rows` compiled once for :data:`ROWS_SIGNATURE` (:func:`load_once`)."""
+    return load_once(run_rows, ROWS_SIGNATURE)
 
 
 def is_compiled() -> bool:

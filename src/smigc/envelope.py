@@ -1000,7 +1000,7 @@ def cmd_envelope(args) -> int:
                 print(f"smigc: warning: axis {a.path} does not change {', '.join(others)}", file=sys.stderr)
     name = "paper" if str(args.scenario) == "paper" else grid.base.name
     out = Path(args.out) if args.out else Path("out") / f"{name}-envelope"
-    _prepare([grid.base.law(law) for law in grid.controllers])
+    _prepare([grid.base.law(law) for law in grid.controllers], grid.base, batch=True)
     shape = " x ".join(f"{len(a.values)} {a.path}" for a in grid.axes)
     print(f"envelope: {grid.n} cells ({shape}) x {len(grid.controllers)} laws on {grid.base_description}")
     try:

@@ -182,9 +182,9 @@ def stop_message(status, stop_time_s: float | None, law: Law | None = None, code
 _COMPILE_NOTICE_GIVEN = False
 
 
-def ensure_compiled(law: Law, *, notify: bool = True, lanes: bool = False) -> None:
+def ensure_compiled(law: Law, *, notify: bool = True, batch: bool = False) -> None:
     """Compile (or load from numba's cache) the loop and ``law``'s step before timing a run,
-    and with ``lanes`` the batch's lane-block loop (:mod:`smigc.block`).
+    and with ``batch`` the batch's wrapper of the same loop (:func:`smigc.engine.run_rows`).
 
     The first time this process compiles anything it says so once, through the
     ``smigc`` logger and a warning, because a cold compile takes a minute.
@@ -205,10 +205,8 @@ def ensure_compiled(law: Law, *, notify: bool = True, lanes: bool = False) -> No
             logging.getLogger("smigc").warning(text)
             warnings.warn(text, stacklevel=3)
     E.kernel()
-    if lanes:
-        from smigc import block
-
-        block.kernel()
+    if batch:
+        E.rows_kernel()
     type(law).compiled_step()
 
 

@@ -551,22 +551,6 @@ def stage_trig(x0, trig0, x):
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def stage_trig_series(x0, trig0, x):
-    """(:func:`stage_trig` by the series alone, whether any of them is out of its range): the
-    branch-free part that the lane-block engine evaluates in all its lanes at once
-    (:mod:`smigc.block`); a lane out of range is evaluated again by :func:`stage_trig`. Where
-    every series is in range the two give the same bits. ``x0``, ``x`` may be tuples."""
-    cb0, sb0, ca0, sa0, sth0, cth0, sph0, cph0, spsi0, cpsi0, sigma0 = trig0
-    sb, cb, f1 = shifted_trig_series(sb0, cb0, x0[2], x[2])
-    sa, ca, f2 = shifted_trig_series(sa0, ca0, x0[1], x[1])
-    sth, cth, f3 = shifted_trig_series(sth0, cth0, x0[4], x[4])
-    sph, cph, f4 = shifted_trig_series(sph0, cph0, x0[3], x[3])
-    spsi, cpsi, f5 = shifted_trig_series(spsi0, cpsi0, x0[5], x[5])
-    sigma, f6 = shifted_density_series(sigma0, x0[11], x[11])
-    return (cb, sb, ca, sa, sth, cth, sph, cph, spsi, cpsi, sigma), f1 | f2 | f3 | f4 | f5 | f6
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
     """The part of :func:`xdot_scaled` that no model-error scale changes: the air data, the
     engine and every table look-up (:func:`aero_tables`), given the state's sines, cosines
