@@ -847,12 +847,12 @@ def _rk4_no_air(S, cmd, throttle, P, T, t, dt, work, xd0, air):
 
 @njit(cache=False, inline="always")
 def _observe_air(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
-    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air)
+    return E.observe_engagement(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air)
 
 
 @njit(cache=False, inline="always")
 def _observe_no_air(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbed, air):
-    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, np.zeros(1))
+    return E.observe_engagement(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, np.zeros(1))
 
 
 @njit(cache=False, inline="always")
@@ -860,7 +860,7 @@ def _observe_air_speeds(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, per
     # the target's horizontal and vertical speeds, V cos(gamma), V sin(gamma), as run_steps passes them
     vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
     vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
-    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv)
+    return E.observe_engagement(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv)
 
 
 @njit(cache=False, inline="always")
@@ -869,7 +869,7 @@ def _observe_air_speeds_trig(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas
     vh = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA])
     vv = P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
     trig = kernels.state_trig(S)
-    return E._observe(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig)
+    return E.observe_engagement(S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig)
 
 
 @njit(cache=False, inline="always")
@@ -881,7 +881,7 @@ def _observe_given(S, C, P, T, t, truth, xd_truth, obs, xd_obs, x_meas, perturbe
     trig = kernels.state_trig(S)
     memo = _scratch(3)
     memo[0] = math.nan
-    return E._observe(
+    return E.observe_engagement(
         S, C, P, T, 0, t, truth, xd_truth, obs, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo, False, memo
     )
 
@@ -904,7 +904,7 @@ _OBSERVE = (
     else _observe_no_air
 )
 """The engine's blocks as this tree's engine spells them (still air: a zero disturbance). The
-flown aircraft's derivative is the public kernels.xdot_scaled (what engine._plant_xdot wraps;
+flown aircraft's derivative is the public kernels.xdot_scaled (what engine.plant_xdot wraps;
 its steady-wind term is zero in still air)."""
 
 
@@ -1054,7 +1054,7 @@ def _make_observe_cycle(model_error=True):
 
 
 _observe_cycle = _make_observe_cycle()
-"""``m`` calls of the engine's observation block (``engine._observe``: the observation(s),
+"""``m`` calls of the engine's observation block (``engine.observe.observe_engagement``: the observation(s),
 the closest approach, the finiteness check) on the snapshots; the law's observations are
 left in ``OO`` (one row per snapshot)."""
 _observe_cycle_nominal = _make_observe_cycle(model_error=False)
@@ -1273,7 +1273,7 @@ def step_cost(ctx: Context) -> list[Row]:
             note=f"engine.rk4_step {rk4_ns:.0f} ns (best of {t['rk4'].repeats}) - the plant evaluations",
         ),
         part(
-            "  observation: engine._observe (observation + checks)",
+            "  observation: engine.observe.observe_engagement (observation + checks)",
             obs_ns,
             note=f"includes {n_obs_plant} plant evaluation(s) ({n_obs_plant * xdot_ns:.0f} ns): "
             + (

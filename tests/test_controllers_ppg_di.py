@@ -12,6 +12,7 @@ from engagement_states import states_along as _states_along
 from smigc import PPGDI
 from smigc import engine as E
 from smigc import status as codes
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 from smigc.f16.model import stevens_lewis_xdot
 from smigc.f16.tables import packed_tables
@@ -293,8 +294,8 @@ def _newton_afresh(ctx, fn_req, lo, hi):
     a = min(max(ctx[OBS.alpha_rad], lo), hi)
     for _ in range(8):
         sa, ca = kernels.sincos(a)  # the state's sine and cosine function
-        f = qs * kernels.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
-        df = qs * kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa) + ft * ca
+        f = qs * derivatives.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
+        df = qs * derivatives.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa) + ft * ca
         if not df > 1e-9:
             break
         a_new = min(max(a - f / df, lo), hi)
@@ -314,7 +315,7 @@ def test_newton_first_iterate_from_the_observation_is_bit_identical(samples, law
     reused = 0
     for S, thr, P in samples:
         ctx, _, _ = observe(S, thr, P)
-        assert ctx[OBS.lift_slope_per_rad] == kernels.lift_curve_slope_trig(
+        assert ctx[OBS.lift_slope_per_rad] == derivatives.lift_curve_slope_trig(
             ctx[OBS.speed_fps], ctx[OBS.alpha_rad], ctx[OBS.beta_rad], ctx[OBS.q_rps], ctx[OBS.elevator_deg], T,
             *kernels.sincos(ctx[OBS.alpha_rad])[::-1],
         )  # fmt: skip

@@ -13,7 +13,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from smigc.f16 import CONTROL_NAMES, STATE_NAMES, kernels, stevens_lewis_xdot
+from smigc.f16 import CONTROL_NAMES, STATE_NAMES, stevens_lewis_xdot
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16.tables import packed_tables
 
 # --- 1. textbook check case (3rd ed. Table 3.5-2, data README 11.8) ---------------------------
@@ -375,7 +376,7 @@ def test_moment_control_jacobian_vs_central_differences(tables):
     T = packed_tables(tables)
     for x, u, xcg in _jacobian_cases():
         B = np.full(9, np.nan)
-        kernels.moment_control_jacobian(x, float(u[1]), xcg, T, B, 0)
+        derivatives.moment_control_jacobian(x, float(u[1]), xcg, T, B, 0)
         B = B.reshape(3, 3)
         fd = np.empty((3, 3))
         h = 0.01
@@ -397,7 +398,7 @@ def test_moment_control_jacobian_structure():
     T = packed_tables()
     x = np.array([700.0, 0.2, 0.1, 0, 0, 0, 0.1, 0.1, 0.1, 0, 0, 10000.0, 50.0])
     B = np.full(9, np.nan)
-    kernels.moment_control_jacobian(x, 3.0, 0.3, T, B, 0)
+    derivatives.moment_control_jacobian(x, 3.0, 0.3, T, B, 0)
     B = B.reshape(3, 3)
     assert B[0, 1] == B[2, 1] == B[1, 0] == B[1, 2] == 0.0
     # Model signs (method.md): +aileron rolls left, +elevator pitches nose down, +rudder yaws left.
@@ -424,11 +425,11 @@ def test_lift_coefficient_kernels_against_reference(ref, tables):
             cx, _, cz, *_ = ref.coefficients(tb, vt, a, beta, 0.0, q, 0.0, el, 0.0, 0.0, 0.35)
             return -cz * math.cos(a) + cx * math.sin(a)
 
-        assert kernels.lift_coefficient(vt, alpha, beta, q, el, T) == pytest.approx(cl(alpha), rel=1e-9, abs=1e-12)
+        assert derivatives.lift_coefficient(vt, alpha, beta, q, el, T) == pytest.approx(cl(alpha), rel=1e-9, abs=1e-12)
         if min(abs(math.degrees(alpha) - b) for b in range(-10, 50, 5)) > 0.05:
             h = 1e-5
             slope = (cl(alpha + h) - cl(alpha - h)) / (2 * h)
-            got = kernels.lift_curve_slope(vt, alpha, beta, q, el, T)
+            got = derivatives.lift_curve_slope(vt, alpha, beta, q, el, T)
             assert got == pytest.approx(slope, rel=1e-6, abs=1e-6)
             checked += 1
     assert checked > 40

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from smigc.f16 import kernels
+from smigc.f16 import kernels, numerics
 from smigc.laws.context import observe_into
 from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.stack import stack_array
@@ -171,13 +171,13 @@ def test_run_steps_rejects_a_state_of_the_wrong_size():
 
 @njit(cache=False)
 def _small_atan(t):
-    return kernels._small_atan(t)
+    return numerics._small_atan(t)
 
 
 def test_small_atan_matches_libm_within_2_ulp():
     """The gust angles' arctangent series over its whole range |t| <= 1/16 (a wrong or missing
     term shows from t ~ 1e-3 on)."""
-    for t in np.concatenate([np.linspace(-kernels.SMALL_TAN, kernels.SMALL_TAN, 20_001), [1e-300, -1e-9]]):
+    for t in np.concatenate([np.linspace(-numerics.SMALL_TAN, numerics.SMALL_TAN, 20_001), [1e-300, -1e-9]]):
         assert abs(_small_atan(t) - math.atan(t)) <= 2.0 * ULP * abs(math.atan(t))
 
 

@@ -20,7 +20,7 @@ from smigc.scenario import load_scenario, scenario_from_dict
 
 SHORT = {"simulation": {"duration_s": 3.0}}
 
-HOLD_LAW = '''
+HOLD_LAW = """
 import math
 from numba import njit
 from pydantic import Field
@@ -52,7 +52,7 @@ class Hold(Law):
     state_size = 1
     stop_reasons = {101: "asked to stop by its parameters"}
     step = hold_step
-'''
+"""
 
 
 @pytest.fixture(scope="module")

@@ -121,7 +121,7 @@ def law_title(name: str) -> str:
 def _prepare(laws, scenario=None, *, batch: bool = False) -> None:
     """Compile (or load) the loop, the laws' steps, (in real air) the air model and (for a
     ``batch``) the loop's batch wrapper before any run, showing the time it takes."""
-    from smigc.compile_progress import compile_with_progress
+    from smigc.engine.compile import compile_with_progress
     from smigc.sim import pack_air
 
     air = scenario is not None and pack_air(scenario)[0].size > 1

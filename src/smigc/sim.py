@@ -18,6 +18,8 @@ import numpy as np
 from smigc import __version__, units
 from smigc import engine as E
 from smigc import status as st
+from smigc.engine.compile import ensure_compiled
+from smigc.engine.targets import MANEUVER_KINDS
 from smigc.f16.tables import packed_tables
 from smigc.f16.trim import trim_level
 from smigc.laws.interface import Law, LawError
@@ -25,7 +27,6 @@ from smigc.laws.smigc import MIN_COS_LOS
 from smigc.metrics import metrics_from_accumulators
 from smigc.result import CHANNEL_UNITS, Result, channels_from_history, status_from_code
 from smigc.scenario import Scenario, load_scenario
-from smigc.targets import MANEUVER_KINDS
 
 LATE_WINDOW_START_S = 20.0
 """Start of the window in which chatter and the residual LOS error are judged, s."""
@@ -177,37 +178,6 @@ def stop_message(status, stop_time_s: float | None, law: Law | None = None, code
         at = f" at t = {stop_time_s:.2f} s" if stop_time_s is not None else ""
         return f"{law.name} stopped: {type(law).stop_reasons[code]}{at}"
     return status.describe(stop_time_s, STOP_LIMITS)
-
-
-_COMPILE_NOTICE_GIVEN = False
-
-
-def ensure_compiled(law: Law, *, notify: bool = True, batch: bool = False) -> None:
-    """Compile (or load from numba's cache) the loop and ``law``'s step before timing a run,
-    and with ``batch`` the batch's wrapper of the same loop (:func:`smigc.engine.run_rows`).
-
-    The first time this process compiles anything it says so once, through the
-    ``smigc`` logger and a warning, because a cold compile takes a minute.
-    """
-    global _COMPILE_NOTICE_GIVEN
-    if notify and not _COMPILE_NOTICE_GIVEN and not E.is_compiled():
-        from smigc.compile_progress import loop_is_cached
-
-        _COMPILE_NOTICE_GIVEN = True
-        if not loop_is_cached():
-            import logging
-            import warnings
-
-            text = (
-                "smigc is compiling its engagement loop (first run on this machine, about a minute on 2 cores); "
-                "numba caches it, so later runs start in about a second"
-            )
-            logging.getLogger("smigc").warning(text)
-            warnings.warn(text, stacklevel=3)
-    E.kernel()
-    if batch:
-        E.rows_kernel()
-    type(law).compiled_step()
 
 
 def simulate(

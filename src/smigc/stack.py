@@ -2,7 +2,7 @@
 
 :func:`stack_buffer` is the laws' (a pointer, for ``numba.carray``; the law interface exports
 it from :mod:`smigc.laws.context`). :func:`stack_array` is for kernels compiled without numba's reference counting
-(``_nrt=False``, see :func:`smigc.engine._fly`): there ``np.empty`` is impossible, and even
+(``_nrt=False``, see :func:`smigc.engine.loop.fly`): there ``np.empty`` is impossible, and even
 ``numba.carray`` is refused, but an array whose data lives on the caller's stack and whose
 memory-info pointer is null needs no reference counting at all (numba's increments and
 decrements skip a null pointer, so it is also safe in ordinary code).

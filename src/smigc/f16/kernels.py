@@ -18,6 +18,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from smigc.f16.numerics import FASTMATH, SMALL_ANGLE_RAD, angle_change, atan2, shifted_trig, sincos  # noqa: F401
 from smigc.f16.tables import (
     ABSBETA0_DEG,
     ALPHA0_DEG,
@@ -69,18 +70,11 @@ N_STATES = 13
 N_CONTROLS = 4
 
 _CACHE = True
-# Only "nsz": results must not depend on how a kernel was inlined or whether its callees came
-# from numba's cache, so that a batch member reproduces the same engagement flown alone and a
-# seed the same flight on every machine, bit for bit. "reassoc"/"contract" reorder or fuse
-# arithmetic; "arcp" turned divisions into reciprocal products only where inlining exposed
-# them (a run that compiled the kernels differed from later runs loading them, at 1e-16
-# growing to 1e-10 over 130 s); "afn" bought nothing. Divisions by constants are written as
-# products by the constant's reciprocal instead.
-_FASTMATH = {"nsz"}
+_FASTMATH = FASTMATH  # the one recipe (smigc.f16.numerics)
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def _cell(x, x0, dx, n):
+def table_cell(x, x0, dx, n):
     """Cell index (clamped to the edge cells) and unclamped fraction (data README 5).
 
     Written so that NaN or inf inputs select cell 0 instead of an out-of-range index.
@@ -96,13 +90,13 @@ def _cell(x, x0, dx, n):
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def _interp1(T, off, ncols, col, k, t):
+def interp1(T, off, ncols, col, k, t):
     """Linear interpolation/extrapolation in column ``col`` of a row-major table."""
     return (1.0 - t) * T[off + k * ncols + col] + t * T[off + (k + 1) * ncols + col]
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def _interp2(T, off, ncols, k, t, j, u):
+def interp2(T, off, ncols, k, t, j, u):
     """Bilinear interpolation/extrapolation of a row-major table at cell (k, j)."""
     i0 = off + k * ncols + j
     i1 = i0 + ncols
@@ -197,11 +191,11 @@ def power_dot(power, power_cmd):
 def thrust_levels(alt, mach, T):
     """Idle, military and maximum thrust (lbf) at altitude ``alt`` ft and ``mach``."""
     h = alt if alt >= 0.0 else 0.01
-    k, t = _cell(h, ALT0_FT, DALT_FT, N_ALT)
-    j, u = _cell(mach, MACH0, DMACH, N_MACH)
-    t_idle = _interp2(T, OFF_T_IDLE, N_MACH, k, t, j, u)
-    t_mil = _interp2(T, OFF_T_MIL, N_MACH, k, t, j, u)
-    t_max = _interp2(T, OFF_T_MAX, N_MACH, k, t, j, u)
+    k, t = table_cell(h, ALT0_FT, DALT_FT, N_ALT)
+    j, u = table_cell(mach, MACH0, DMACH, N_MACH)
+    t_idle = interp2(T, OFF_T_IDLE, N_MACH, k, t, j, u)
+    t_mil = interp2(T, OFF_T_MIL, N_MACH, k, t, j, u)
+    t_max = interp2(T, OFF_T_MAX, N_MACH, k, t, j, u)
     return t_idle, t_mil, t_max
 
 
@@ -248,11 +242,11 @@ def aero_tables(alpha, beta, el, ail, rdr, T):
     """
     a = alpha * RTOD
     b = beta * RTOD
-    ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
-    ke, te = _cell(el, DE0_DEG, DDE_DEG, N_DE)
+    ka, ta = table_cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
+    ke, te = table_cell(el, DE0_DEG, DDE_DEG, N_DE)
     absb = abs(b)
-    kb, tb = _cell(absb, ABSBETA0_DEG, DABSBETA_DEG, N_ABSBETA)
-    ks, ts = _cell(b, BETA0_DEG, DBETA_DEG, N_BETA)
+    kb, tb = table_cell(absb, ABSBETA0_DEG, DABSBETA_DEG, N_ABSBETA)
+    ks, ts = table_cell(b, BETA0_DEG, DBETA_DEG, N_BETA)
     if b > 0.0:
         sgn = 1.0
     elif b < 0.0:
@@ -262,24 +256,24 @@ def aero_tables(alpha, beta, el, ail, rdr, T):
     dail = ail / 20.0
     drdr = rdr / 30.0
     return (
-        _interp2(T, OFF_CX, N_DE, ka, ta, ke, te),
+        interp2(T, OFF_CX, N_DE, ka, ta, ke, te),
         -0.02 * b + 0.021 * dail + 0.086 * drdr,
-        _interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2) - 0.19 * (el / 25.0),
-        sgn * _interp2(T, OFF_CL, N_ABSBETA, ka, ta, kb, tb),
-        _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) * drdr,
-        sgn * _interp2(T, OFF_CN, N_ABSBETA, ka, ta, kb, tb),
-        _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) * dail + _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) * drdr,
-        _interp2(T, OFF_CM, N_DE, ka, ta, ke, te),
-        _interp1(T, OFF_CM, N_DE, 2, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 0, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 1, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 2, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 3, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 4, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 5, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 6, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 7, ka, ta),
-        _interp1(T, OFF_DAMP, 9, 8, ka, ta),
+        interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2) - 0.19 * (el / 25.0),
+        sgn * interp2(T, OFF_CL, N_ABSBETA, ka, ta, kb, tb),
+        interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) * dail + interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) * drdr,
+        sgn * interp2(T, OFF_CN, N_ABSBETA, ka, ta, kb, tb),
+        interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) * dail + interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) * drdr,
+        interp2(T, OFF_CM, N_DE, ka, ta, ke, te),
+        interp1(T, OFF_CM, N_DE, 2, ka, ta),
+        interp1(T, OFF_DAMP, 9, 0, ka, ta),
+        interp1(T, OFF_DAMP, 9, 1, ka, ta),
+        interp1(T, OFF_DAMP, 9, 2, ka, ta),
+        interp1(T, OFF_DAMP, 9, 3, ka, ta),
+        interp1(T, OFF_DAMP, 9, 4, ka, ta),
+        interp1(T, OFF_DAMP, 9, 5, ka, ta),
+        interp1(T, OFF_DAMP, 9, 6, ka, ta),
+        interp1(T, OFF_DAMP, 9, 7, ka, ta),
+        interp1(T, OFF_DAMP, 9, 8, ka, ta),
     )
 
 
@@ -352,127 +346,6 @@ def xdot_scaled_trig(
     return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
 
 
-_INV_PIO2 = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e00
-_PIO2_2 = 6.07710050630396597660e-11
-_PIO2_2T = 2.02226624879595063154e-21
-"""2/pi, and pi/2 in 33-bit parts (pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T to 118 bits) for
-:func:`sincos`'s reduction: n times a part is exact for |n| < 2^20."""
-_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
-_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
-_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
-_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
-"""The minimax polynomials of sin and cos on [-pi/4, pi/4] (fdlibm, Sun Microsystems 1993),
-error below 2^-58 of the result."""
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def sincos(x):
-    """(sin x, cos x) in plain arithmetic: within 1 ulp (libm's are within 0.5; 3 % of the
-    results differ from glibc's, by one ulp), for |x| up to 2^19 pi/2 (8e5 rad).
-
-    Written so that a loop over lanes vectorises (no call, no branch: the quadrant is a
-    select), and so that the lane-block engine computes its state's sines and cosines eight
-    at a time with the bits the scalar code gives (docs/throughput.md). The reduction is Cody
-    and Waite's, x = n pi/2 + y with y in two doubles (y0 + y1) from a 118-bit pi/2, then
-    fdlibm's kernels on |y| <= pi/4 and the quadrant n mod 4 picks and signs them.
-    """
-    fn = np.floor(x * _INV_PIO2 + 0.5)
-    r = x - fn * _PIO2_1
-    t = r
-    w2 = fn * _PIO2_2
-    r = t - w2
-    w = fn * _PIO2_2T - ((t - r) - w2)
-    y0 = r - w
-    y1 = (r - y0) - w
-    z = y0 * y0
-    zz = z * z
-    rs = _S2 + z * (_S3 + z * _S4) + z * zz * (_S5 + z * _S6)
-    v = z * y0
-    ks = y0 - ((z * (0.5 * y1 - v * rs) - y1) - v * _S1)
-    rc = z * (_C1 + z * (_C2 + z * _C3)) + zz * zz * (_C4 + z * (_C5 + z * _C6))
-    hz = 0.5 * z
-    one_hz = 1.0 - hz
-    kc = one_hz + (((1.0 - one_hz) - hz) + (z * rc - y0 * y1))
-    q = np.int64(fn) & 3
-    s = kc if q & 1 else ks
-    c = ks if q & 1 else kc
-    s = -s if q & 2 else s
-    c = -c if (q + 1) & 2 else c
-    return s, c
-
-
-_ATAN_HI = (
-    4.63647609000806093515e-01,
-    7.85398163397448278999e-01,
-    9.82793723247329054082e-01,
-    1.57079632679489655800e00,
-)
-_ATAN_LO = (
-    2.26987774529616870924e-17,
-    3.06161699786838301793e-17,
-    1.39033110312309984516e-17,
-    6.12323399573676603587e-17,
-)
-"""atan(0.5), atan(1), atan(1.5), atan(inf) = pi/2, each as a double and the rest (fdlibm)."""
-_AT = (
-    3.33333333333329318027e-01,
-    -1.99999999998764832476e-01,
-    1.42857142725034663711e-01,
-    -1.11111104054623557880e-01,
-    9.09088713343650656196e-02,
-    -7.69187620504482999495e-02,
-    6.66107313738753120669e-02,
-    -5.83357013379057348645e-02,
-    4.97687799461593236017e-02,
-    -3.65315727442169155270e-02,
-    1.62858201153657823623e-02,
-)
-"""fdlibm's minimax polynomial of (atan(x) - x) / x^3 on |x| <= 7/16."""
-_PI_HI = 3.1415926535897931160e00
-_PI_LO = 1.2246467991473531772e-16
-_ATAN_VERTICAL = 2.0**60
-"""|y / x| above which atan2 is pi/2 to the last bit, whatever the sign of x (as glibc's and
-FreeBSD's; Sun's fdlibm of 1993 gives the double above pi/2 there when x < 0)."""
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def atan2(y, x):
-    """atan2(y, x) in (-pi, pi] in plain arithmetic, for finite arguments: fdlibm's atan2
-    (Sun Microsystems 1993) with its branches as selects, within 1 ulp of libm's.
-
-    Written, like :func:`sincos`, so that a loop over lanes vectorises (two divisions, no
-    call, no branch) and so that the lane-block engine computes the observation's wind-axis
-    angles eight at a time with the scalar code's bits. t = |y / x| is reduced to |t'| <=
-    7/16 around 0, 1/2, 1, 3/2 or infinity (atan t = atan c + atan((t - c) / (1 + c t))), and
-    the polynomial's result goes to the quadrant of (x, y) as fdlibm does, signed zeros
-    included (atan2(+-0, -0) = +-pi, atan2(+-0, +0) = +-0). Not for infinities or NaN (the
-    observation's state is finite).
-    """
-    ax = abs(x)
-    ay = abs(y)
-    t = ay / (ax if ax > 0.0 else 1.0)
-    big = t >= 2.4375
-    mid = t >= 1.1875
-    low = t >= 0.6875
-    small = t < 0.4375
-    num = -1.0 if big else (t - 1.5 if mid else (t - 1.0 if low else (2.0 * t - 1.0 if not small else t)))
-    den = t if big else (1.0 + 1.5 * t if mid else (t + 1.0 if low else (2.0 + t if not small else 1.0)))
-    r = num / den
-    hi = _ATAN_HI[3] if big else (_ATAN_HI[2] if mid else (_ATAN_HI[1] if low else _ATAN_HI[0]))
-    lo = _ATAN_LO[3] if big else (_ATAN_LO[2] if mid else (_ATAN_LO[1] if low else _ATAN_LO[0]))
-    hi = 0.0 if small else hi
-    lo = 0.0 if small else lo
-    z = r * r
-    w = z * z
-    s1 = z * (_AT[0] + w * (_AT[2] + w * (_AT[4] + w * (_AT[6] + w * (_AT[8] + w * _AT[10])))))
-    s2 = w * (_AT[1] + w * (_AT[3] + w * (_AT[5] + w * (_AT[7] + w * _AT[9]))))
-    a = hi - ((r * (s1 + s2) - lo) - r)
-    a = _PI_HI - (a - _PI_LO) if math.copysign(1.0, x) < 0.0 else a
-    a = _ATAN_HI[3] if (ax == 0.0 and ay != 0.0) or t > _ATAN_VERTICAL else a
-    return math.copysign(a, y)
-
-
 @njit(cache=_CACHE, fastmath=_FASTMATH)
 def state_trig(x):
     """The state's transcendental functions the plant needs: (cos beta, sin beta, cos alpha,
@@ -492,48 +365,6 @@ def state_trig_angles(alpha, beta, phi, theta, psi, sigma):
     sph, cph = sincos(phi)
     sps, cps = sincos(psi)
     return (cb, sb, ca, sa, sth, cth, sph, cph, sps, cps, sigma)
-
-
-SMALL_ANGLE_RAD = 0.125
-"""Largest increment :func:`shifted_trig` takes by its series (beyond it, libm at the angle)."""
-_INV_FACT11 = 1.0 / 39916800.0
-_INV_FACT12 = 1.0 / 479001600.0
-"""1/11! and 1/12!: the series' last terms as products (a division by a constant stays a
-division without "arcp", see ``_FASTMATH``)."""
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def _small_sincos(d):
-    """sin d, cos d for |d| <= 1/8 from their Taylor series through d^11 and d^12: the first
-    term left out is below 1e-21, far under round-off."""
-    d2 = d * d
-    sd = d * (
-        1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0 - d2 * _INV_FACT11))))
-    )
-    cd = 1.0 + d2 * (
-        -0.5
-        + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0 + d2 * (-1.0 / 3628800.0 + d2 * _INV_FACT12))))
-    )
-    return sd, cd
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def shifted_trig(s0, c0, a0, a):
-    """sin a, cos a from sin a0, cos a0 by the angle-addition formulas, the increment's sine
-    and cosine by series (within 2 ulp of libm); libm at ``a`` when |a - a0| > 1/8."""
-    s, c, beyond = shifted_trig_series(s0, c0, a0, a)
-    if beyond:
-        return math.sin(a), math.cos(a)
-    return s, c
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def shifted_trig_series(s0, c0, a0, a):
-    """(sin a, cos a by :func:`shifted_trig`'s series, whether |a - a0| is beyond its range):
-    the branch-free part, for the lane-block engine (see :func:`shifted_density_series`)."""
-    d = a - a0
-    sd, cd = _small_sincos(d)
-    return s0 * cd + c0 * sd, c0 * cd - s0 * sd, abs(d) > SMALL_ANGLE_RAD
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH)
@@ -680,35 +511,6 @@ def gust_angles(x, air):
     gust_angles_trig(x, air, cb, sb, ca, sa)
 
 
-SMALL_TAN = 0.0625
-"""Largest |tan| of a gust's angle change that :func:`_small_atan` takes by its series."""
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def _small_atan(t):
-    """atan t for |t| <= 1/16 from its Taylor series through t^15: the first term left out,
-    t^17 / 17, is below 2e-19 |t| (under half an ulp)."""
-    t2 = t * t
-    return t * (
-        1.0
-        + t2
-        * (
-            -1.0 / 3.0
-            + t2
-            * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0 + t2 * (1.0 / 13.0 - t2 / 15.0)))))
-        )
-    )
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def _angle_change(y, x):
-    """atan2(y, x) for the small angle between two directions (x > 0 when it is small): the
-    series for |y| <= x / 16, libm beyond."""
-    if x > 0.0 and abs(y) <= SMALL_TAN * x:
-        return _small_atan(y / x)
-    return math.atan2(y, x)
-
-
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def gust_angles_trig(x, air, cb, sb, ca, sa):
     """:func:`gust_angles` given cos beta, sin beta, cos alpha, sin alpha of ``x`` (the engine
@@ -737,8 +539,8 @@ def gust_angles_trig(x, air, cb, sb, ca, sa):
     r = math.sqrt(r2)
     vt_a = math.sqrt(r2 + va * va)
     air[9] = (gu * gu + gv * gv + gw * gw - 2.0 * vt * (eu * gu + sb * gv + ew * gw)) / (vt_a + vt)
-    air[10] = _angle_change(wa * ca - ua * sa, ua * ca + wa * sa)
-    air[11] = _angle_change(va * cb - r * sb, r * cb + va * sb)
+    air[10] = angle_change(wa * ca - ua * sa, ua * ca + wa * sa)
+    air[11] = angle_change(va * cb - r * sb, r * cb + va * sb)
 
 
 @njit(cache=_CACHE, fastmath=_FASTMATH)
@@ -785,129 +587,3 @@ def xdot_batch(X, U, xcg, T, XD):
     """Row-wise :func:`xdot` over ``X`` (N, 13) and ``U`` (N, 4) into ``XD`` (N, 13)."""
     for i in prange(X.shape[0]):
         xdot(X[i], U[i], xcg, T, XD[i])
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def wind_axis_forces(qbar, thrust, cx, cy, cz, ca, sa, cb, sb, mass_slug):
-    """Lift, drag and side force (lbf) from the body-axis coefficients, and the load factor (g).
-
-    The load factor counts the thrust's normal component: (L + F_T sin alpha) / (m g).
-    """
-    qs = qbar * S_FT2
-    cxw = cx * ca + cz * sa
-    lift = qs * (-cz * ca + cx * sa)
-    drag = -qs * (cb * cxw + sb * cy)
-    side = qs * (-sb * cxw + cb * cy)
-    load = (lift + thrust * sa) / (mass_slug * G_FTPS2)
-    return lift, drag, side, load
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def moment_control_jacobian(x, el, xcg, T, B, off):
-    """Jacobian of (p, q, r)-dot (rad/s^2) w.r.t. (aileron, elevator, rudder) in deg.
-
-    Written row-major into the flat array ``B`` from index ``off`` (rows p, q, r).
-
-    Exact for the tabulated model: Cl and Cn are linear in aileron and rudder, Cm is
-    piecewise linear in elevator, so the slope is the one of the cell the look-up uses.
-    """
-    moment_control_jacobian_qbar(x, el, xcg, T, B, off, air_data(x[0], x[11])[1])
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def moment_control_jacobian_qbar(x, el, xcg, T, B, off, qbar):
-    """:func:`moment_control_jacobian` at the dynamic pressure ``qbar`` (lbf/ft^2) the caller
-    already has for this state."""
-    b0, b2, b4, b6, b8 = moment_control_jacobian_values(x[1], x[2], el, xcg, T, qbar)
-    B[off + 0] = b0
-    B[off + 1] = 0.0
-    B[off + 2] = b2
-    B[off + 3] = 0.0
-    B[off + 4] = b4
-    B[off + 5] = 0.0
-    B[off + 6] = b6
-    B[off + 7] = 0.0
-    B[off + 8] = b8
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def moment_control_jacobian_values(alpha, beta, el, xcg, T, qbar):
-    """The five entries of B_f that are not zero by structure (row-major 0, 2, 4, 6, 8:
-    dpdot/daileron, dpdot/drudder, dqdot/delevator, drdot/daileron, drdot/drudder) at angles
-    ``alpha``, ``beta`` (rad), elevator ``el`` (deg) and dynamic pressure ``qbar``; a pure
-    function, so that the lane-block engine evaluates it for eight states at once."""
-    a = alpha * RTOD
-    b = beta * RTOD
-    ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
-    ke, _ = _cell(el, DE0_DEG, DDE_DEG, N_DE)
-    ks, ts = _cell(b, BETA0_DEG, DBETA_DEG, N_BETA)
-    dcg = (XCG_REF - xcg) * CBAR_FT / B_FT
-    dcl_da = _interp2(T, OFF_DLDA, N_BETA, ka, ta, ks, ts) / 20.0
-    dcl_dr = _interp2(T, OFF_DLDR, N_BETA, ka, ta, ks, ts) / 30.0
-    dcn_da = _interp2(T, OFF_DNDA, N_BETA, ka, ta, ks, ts) / 20.0 - 0.021 / 20.0 * dcg
-    dcn_dr = _interp2(T, OFF_DNDR, N_BETA, ka, ta, ks, ts) / 30.0 - 0.086 / 30.0 * dcg
-    i0 = OFF_CM + ka * N_DE + ke
-    i1 = i0 + N_DE
-    dcm_de = ((1.0 - ta) * (T[i0 + 1] - T[i0]) + ta * (T[i1 + 1] - T[i1])) / DDE_DEG
-    dcm_de += -0.19 / 25.0 * (XCG_REF - xcg)
-    qsb = qbar * S_FT2 * B_FT
-    qsc = qbar * S_FT2 * CBAR_FT
-    return (
-        qsb * (C3 * dcl_da + C4 * dcn_da),
-        qsb * (C3 * dcl_dr + C4 * dcn_dr),
-        C7 * qsc * dcm_de,
-        qsb * (C4 * dcl_da + C9 * dcn_da),
-        qsb * (C4 * dcl_dr + C9 * dcn_dr),
-    )
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def lift_coefficient(vt, alpha, beta, q, el, T):
-    """Lift coefficient C_L = -CZ cos(alpha) + CX sin(alpha) (method.md), q-damping included.
-
-    Looks up only the CX, CZ and their damping tables (the same values as
-    :func:`aero_coefficients` gives for CX and CZ).
-    """
-    sa, ca = sincos(alpha)
-    return lift_coefficient_trig(vt, alpha, beta, q, el, T, ca, sa)
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def lift_coefficient_trig(vt, alpha, beta, q, el, T, ca, sa):
-    """:func:`lift_coefficient` given ``ca``, ``sa`` = cos(alpha), sin(alpha)."""
-    a = alpha * RTOD
-    b = beta * RTOD
-    ka, ta = _cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)
-    ke, te = _cell(el, DE0_DEG, DDE_DEG, N_DE)
-    cq = CBAR_FT * q * (0.5 / vt)
-    cxt = _interp2(T, OFF_CX, N_DE, ka, ta, ke, te) + cq * _interp1(T, OFF_DAMP, 9, 0, ka, ta)
-    czt = (
-        _interp1(T, OFF_CZ, 1, 0, ka, ta) * (1.0 - (b / 57.3) ** 2)
-        - 0.19 * (el / 25.0)
-        + cq * _interp1(T, OFF_DAMP, 9, 3, ka, ta)
-    )
-    return -czt * ca + cxt * sa
-
-
-SLOPE_STEP_RAD = 0.01 / RTOD
-"""The half-width of :func:`lift_curve_slope`'s central difference (0.01 deg)."""
-_COS_STEP = math.cos(SLOPE_STEP_RAD)
-_SIN_STEP = math.sin(SLOPE_STEP_RAD)
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def lift_curve_slope(vt, alpha, beta, q, el, T):
-    """dC_L/dalpha per rad by a central difference (0.01 deg steps) on the tables."""
-    sa, ca = sincos(alpha)
-    return lift_curve_slope_trig(vt, alpha, beta, q, el, T, ca, sa)
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
-def lift_curve_slope_trig(vt, alpha, beta, q, el, T, ca, sa):
-    """:func:`lift_curve_slope` given ``ca``, ``sa`` = cos(alpha), sin(alpha): the cosines and
-    sines at alpha +- h by the angle-addition formulas (no further trigonometry)."""
-    h = SLOPE_STEP_RAD
-    c, s = _COS_STEP, _SIN_STEP
-    up = lift_coefficient_trig(vt, alpha + h, beta, q, el, T, ca * c - sa * s, sa * c + ca * s)
-    down = lift_coefficient_trig(vt, alpha - h, beta, q, el, T, ca * c + sa * s, sa * c - ca * s)
-    return (up - down) / (2.0 * h)

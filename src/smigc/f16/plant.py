@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from smigc import frames, units
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 from smigc.f16.model import check_xcg
 from smigc.f16.tables import packed_tables
@@ -132,13 +133,13 @@ def derived(
     qbar, mach, thrust, cx, cy, cz = kernels.xdot(x, u, xcg, T, xd)
     alpha, beta = x[1], x[2]
     ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
-    lift, drag, side, load_factor = kernels.wind_axis_forces(
+    lift, drag, side, load_factor = derivatives.wind_axis_forces(
         qbar, thrust, cx, cy, cz, ca, sa, cb, sb, kernels.MASS_SLUG
     )
-    cla = kernels.lift_curve_slope(x[0], alpha, beta, x[7], elevator_deg, T)
+    cla = derivatives.lift_curve_slope(x[0], alpha, beta, x[7], elevator_deg, T)
     gamma, lam, mu, gdot, ldot_cg, mudot = frames.wind_axis_angles(x, xd)[:6]
     B = np.empty(9)
-    kernels.moment_control_jacobian(x, elevator_deg, xcg, T, B, 0)
+    derivatives.moment_control_jacobian(x, elevator_deg, xcg, T, B, 0)
     B = B.reshape(3, 3)
     r2d = units.DEG_PER_RAD
     return Derived(

@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 
 _CACHE = True
@@ -93,6 +94,6 @@ def alpha_for_weight(vt, alt, load_factor, T):
     weight = kernels.MASS_SLUG * kernels.G_FTPS2 * load_factor
     for i in range(100):
         alpha = (-5.0 + 0.5 * i) / kernels.RTOD
-        if qbar * kernels.S_FT2 * kernels.lift_coefficient(vt, alpha, 0.0, 0.0, 0.0, T) >= weight:
+        if qbar * kernels.S_FT2 * derivatives.lift_coefficient(vt, alpha, 0.0, 0.0, 0.0, T) >= weight:
             return alpha
     return math.nan

@@ -15,6 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 from smigc.frames import to_velocity_axes, wind_axis_angles_trig, wind_axis_rates
 from smigc.laws.observation import BF, OBS, OBS_SIZE
@@ -161,9 +162,9 @@ def observe_state(x, d, d2, elevator, xcg, T, trig, plant, pair):
     else:
         r2 = (0.0, 0.0, 0.0)
     vt, alpha = x[0], x[1]
-    slope = kernels.lift_curve_slope_trig(vt, alpha, x[2], x[7], elevator, T, ca, sa)
+    slope = derivatives.lift_curve_slope_trig(vt, alpha, x[2], x[7], elevator, T, ca, sa)
     qbar_still = qbar if vt_a == vt else qbar * ((vt / vt_a) * (vt / vt_a))
-    bf = kernels.moment_control_jacobian_values(alpha, x[2], elevator, xcg, T, qbar_still)
+    bf = derivatives.moment_control_jacobian_values(alpha, x[2], elevator, xcg, T, qbar_still)
     return (
         w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7], w[8], w[9], w[10], w[11], r2[0], r2[1], r2[2], slope,
         bf[0], bf[1], bf[2], bf[3], bf[4],
@@ -259,7 +260,7 @@ def observe_from_plant(
 @njit(cache=_CACHE, inline="always")
 def _scaled_part(obs, x, xd, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca, sa, cb, sb, mass_scale):
     """The observation's fields that depend on the aircraft's scales (the derivative and the forces)."""
-    lift, drag, side, load = kernels.wind_axis_forces(
+    lift, drag, side, load = derivatives.wind_axis_forces(
         qbar, thrust, cx, cy, cz, ca, sa, cb, sb, kernels.MASS_SLUG * mass_scale
     )
     obs[OBS.gamma_dot_rps] = gdot

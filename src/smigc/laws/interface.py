@@ -17,7 +17,7 @@ A law is a subclass of :class:`Law` with
   units), ``params`` the vector :meth:`Law.pack` made, ``state`` the law's own state
   (updated in place; :meth:`Law.initial_state` at the start), ``tables`` the packed
   aerodynamic tables of the nominal model (for laws that invert the model, e.g. with
-  :func:`smigc.f16.kernels.lift_coefficient`), ``cmd_deg`` (3) receives the surface
+  :func:`smigc.f16.control_derivatives.lift_coefficient`), ``cmd_deg`` (3) receives the surface
   commands (aileron, elevator, rudder) in degrees, ``diag`` (:data:`DIAG_SIZE`) receives
   the diagnostics. It returns :data:`smigc.status.OK`, or the code of the reason it
   cannot go on (``smigc.status.SINGULAR``, ``smigc.status.TARGET_ABEAM``, or a code of its

@@ -15,6 +15,7 @@ from numba import carray, njit
 from pydantic import Field, model_validator
 
 from smigc import status as st
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 from smigc.laws.context import control_jacobian, solve3, stability_to_rates_trig, stack_buffer, wrap_angle
 from smigc.laws.interface import Law, LawParams
@@ -72,8 +73,8 @@ def alpha_for_normal_force(obs, fn_req, alpha_lo, alpha_hi, T):
             slope = obs[OBS.lift_slope_per_rad]
         else:
             sa, ca = kernels.sincos(a)
-            slope = kernels.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa)
-        f = qs * kernels.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
+            slope = derivatives.lift_curve_slope_trig(vt, a, beta, q, el, T, ca, sa)
+        f = qs * derivatives.lift_coefficient_trig(vt, a, beta, q, el, T, ca, sa) + ft * sa - fn_req
         df = qs * slope + ft * ca
         if not df > 1e-9:
             break

@@ -30,6 +30,7 @@ from numba import carray, njit
 from pydantic import Field
 
 from smigc import status as st
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 from smigc.laws.context import solve3, stack_buffer
 from smigc.laws.interface import Law, LawParams
@@ -180,7 +181,7 @@ def smigc_ep_step(obs, params, state, tables, cmd_deg, diag):
     wu = min(max(wu, kp * (-GAMMA_MAX_RAD - gam)), kp * (gmax - gam))
     qs = obs[OBS.qbar_area_lbf]
     ft = obs[OBS.thrust_lbf]
-    fn_alpha_max = qs * kernels.lift_coefficient(
+    fn_alpha_max = qs * derivatives.lift_coefficient(
         V, alpha_max, obs[OBS.beta_rad], obs[OBS.q_rps], obs[OBS.elevator_deg], tables
     ) + ft * math.sin(alpha_max)
     a_max = max(0.0, min(n_max * g, fn_alpha_max / m))

@@ -124,7 +124,7 @@ def fly_cell(grid, choice: CellChoice, *, compile_first: bool = True):
     if not isinstance(scenario, Scenario):
         raise ValueError(f"--cell {choice.spec}: cell {choice.cell} was not flown (invalid cell: {scenario})")
     if compile_first:
-        from smigc.compile_progress import compile_with_progress
+        from smigc.engine.compile import compile_with_progress
 
         compile_with_progress([scenario.law()])
     return simulate(scenario, progress=False)

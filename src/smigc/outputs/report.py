@@ -54,8 +54,7 @@ AIR_SERIES = (
 """The disturbance's panels, drawn only when the run flew in real air (not all zero)."""
 STANDARD_COLUMNS = frozenset(
     {c for _, cols in AIR_SERIES for c in cols}
-    |
-    {c for _, cols in TIME_SERIES for c in cols}
+    | {c for _, cols in TIME_SERIES for c in cols}
     | {
         "time_s",
         "north_m",
