@@ -15,7 +15,7 @@ import math
 from numba import carray, njit
 
 from smigc import status as st
-from smigc.laws.context import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
+from smigc.laws.helpers import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
 from smigc.laws.interface import Law
 from smigc.laws.observation import OBS
 from smigc.laws.smigc import MIN_COS_LOS, SMIGC

@@ -14,7 +14,7 @@ from pydantic import Field
 
 from smigc.f16.kernels import G_FTPS2
 from smigc.laws import OBS, OK, SINGULAR, Law, LawParams
-from smigc.laws.context import control_jacobian, solve3, stability_to_rates_trig, wrap_angle
+from smigc.laws.helpers import control_jacobian, solve3, stability_to_rates_trig, wrap_angle
 
 
 class LeadPursuitParams(LawParams):

@@ -1,11 +1,10 @@
-"""Compiled kernels that build the observation and small linear-algebra helpers for laws.
+"""Compiled kernels that build the observation a law sees.
 
 :func:`observe_into` evaluates the nominal plant once per controller step and fills the
 observation vector (:class:`smigc.laws.observation.OBS`, model units): wind-axis angles
 and their exact rates, body rates and accelerations, the LOS in velocity axes, forces, air
-data and the control Jacobian B_f. The helpers (:func:`solve3`, :func:`matmul3`,
-:func:`stability_to_rates_trig`, :func:`wrap_angle`) are what the built-in laws use and
-what a user's law may use.
+data and the control Jacobian B_f. The helpers a law calls are in :mod:`smigc.laws.helpers`
+(re-exported here, where laws written for 0.5 import them from).
 """
 
 from __future__ import annotations
@@ -18,10 +17,18 @@ from numba import njit
 from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 from smigc.frames import to_velocity_axes, wind_axis_angles_trig, wind_axis_rates
+from smigc.laws.helpers import (  # noqa: F401  (re-exported: laws written for 0.5 import them from here)
+    SINGULAR_TOL,
+    control_jacobian,
+    matmul3,
+    solve3,
+    stability_to_rates,
+    stability_to_rates_trig,
+    stack_buffer,
+    wrap_angle,
+)
 from smigc.laws.observation import BF, OBS, OBS_SIZE
-from smigc.stack import stack_buffer  # noqa: F401  (the law interface's name for it)
 
-SINGULAR_TOL = 1e-9
 NOMINAL = (1.0, 1.0, 1.0, 1.0)
 """The scales of the nominal model (aero, control, mass, inertia)."""
 
@@ -277,97 +284,12 @@ def _scaled_part(obs, x, xd, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca,
     obs[OBS.load_factor_g] = load
 
 
-@njit(cache=_CACHE, inline="always")
-def stability_to_rates(alpha, beta, Bs):
-    """B_s of eq. (19): (alpha, beta, mu)-dot = B_s (p, q, r) + d_s."""
-    stability_to_rates_trig(math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta), Bs)
-
-
-@njit(cache=_CACHE, inline="always")
-def stability_to_rates_trig(ca, sa, cb, sb, Bs):
-    """:func:`stability_to_rates` from the cosines and sines of alpha and beta."""
-    tb = sb / cb
-    Bs[0, 0] = -ca * tb
-    Bs[0, 1] = 1.0
-    Bs[0, 2] = -sa * tb
-    Bs[1, 0] = sa
-    Bs[1, 1] = 0.0
-    Bs[1, 2] = -ca
-    Bs[2, 0] = ca / cb
-    Bs[2, 1] = 0.0
-    Bs[2, 2] = sa / cb
-
-
-@njit(cache=_CACHE, inline="always")
-def solve3(M, rhs, out):
-    """Solve the 3x3 system M out = rhs by Cramer's rule; False when M is singular.
-
-    Singular means |det M| below ``SINGULAR_TOL`` times the product of its row norms
-    (Hadamard's bound), a scale-free test that is 1 for orthogonal rows.
-    """
-    a, b, c = M[0, 0], M[0, 1], M[0, 2]
-    d, e, f = M[1, 0], M[1, 1], M[1, 2]
-    g, h, i = M[2, 0], M[2, 1], M[2, 2]
-    A = e * i - f * h
-    B = -(d * i - f * g)
-    C = d * h - e * g
-    det = a * A + b * B + c * C
-    n0 = math.sqrt(a * a + b * b + c * c)
-    n1 = math.sqrt(d * d + e * e + f * f)
-    n2 = math.sqrt(g * g + h * h + i * i)
-    scale = n0 * n1 * n2
-    if not (abs(det) > SINGULAR_TOL * scale) or not math.isfinite(det):
-        return False
-    D = -(b * i - c * h)
-    E = a * i - c * g
-    F = -(a * h - b * g)
-    G = b * f - c * e
-    H = -(a * f - c * d)
-    K = a * e - b * d
-    r0, r1, r2 = rhs[0], rhs[1], rhs[2]
-    out[0] = (A * r0 + D * r1 + G * r2) / det
-    out[1] = (B * r0 + E * r1 + H * r2) / det
-    out[2] = (C * r0 + F * r1 + K * r2) / det
-    return True
-
-
-@njit(cache=_CACHE, inline="always")
-def matmul3(A, B, out):
-    """out = A @ B for 3x3 arrays (no temporaries)."""
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
-
-
-@njit(cache=_CACHE, inline="always")
-def wrap_angle(a):
-    """Angle ``a`` (rad) wrapped to (-pi, pi]: ``a`` itself when it is in that range (no
-    trigonometry: exact, where atan2(sin a, cos a) is within an ulp or two), otherwise less
-    the nearest multiple of 2 pi."""
-    if -math.pi < a <= math.pi:
-        return a
-    w = a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
-    if w <= -math.pi:
-        w += 2.0 * math.pi
-    elif w > math.pi:
-        w -= 2.0 * math.pi
-    return w
-
-
 @njit(cache=_CACHE)
 def observe_call(x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, obs):
     """:func:`observe_into` of the nominal model as a separately compiled function (for Python and tests)."""
     observe_into(
         x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, obs, NOMINAL, np.zeros(kernels.AIR_SIZE)
     )
-
-
-@njit(cache=_CACHE, inline="always")
-def control_jacobian(obs, out):
-    """Copy B_f out of the observation into a (3, 3) array."""
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = obs[BF + 3 * i + j]
 
 
 def observe(

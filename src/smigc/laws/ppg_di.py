@@ -17,7 +17,7 @@ from pydantic import Field, model_validator
 from smigc import status as st
 from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
-from smigc.laws.context import control_jacobian, solve3, stability_to_rates_trig, stack_buffer, wrap_angle
+from smigc.laws.helpers import control_jacobian, solve3, stability_to_rates_trig, stack_buffer, wrap_angle
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
 

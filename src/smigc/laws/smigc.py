@@ -15,7 +15,7 @@ from numba import carray, njit
 from pydantic import Field
 
 from smigc import status as st
-from smigc.laws.context import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
+from smigc.laws.helpers import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
 

@@ -32,7 +32,7 @@ from pydantic import Field
 from smigc import status as st
 from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
-from smigc.laws.context import solve3, stack_buffer
+from smigc.laws.helpers import solve3, stack_buffer
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
 from smigc.laws.smigc import STEP_BOUND, ZETA, equivalent_control

@@ -25,7 +25,7 @@ from pydantic import Field
 
 from smigc import status as st
 from smigc.f16.actuators import BANDWIDTH_RPS, POSITION_LIMIT_DEG, RATE_LIMIT_DPS
-from smigc.laws.context import solve3, stack_buffer
+from smigc.laws.helpers import solve3, stack_buffer
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
 from smigc.laws.smigc import MIN_COS_LOS, ZETA, sliding_and_inversion
