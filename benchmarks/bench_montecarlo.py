@@ -1,4 +1,4 @@
-"""Benchmark section for Monte Carlo campaigns (``smigc.montecarlo.execute``).
+"""Benchmark section for Monte Carlo campaigns (``smigc.studies.montecarlo.execute``).
 
 * ``workers_scaling``: a campaign of dispersed paper engagements on a local Dask cluster
   of 1 and of 2 worker processes, the 2-vs-1 speed-up (goal >= 1.8x), in-process
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import bench_sim  # noqa: F401  (imported first: its sections come before this one in the table)
 from harness import Context, Row, register
-from smigc import montecarlo as mc
+from smigc.studies import montecarlo as mc
 
 SPEEDUP_GOAL = 1.8
 DASK_DEFAULT_TRIM = "65536"
@@ -36,7 +36,7 @@ def _make_timed_run_chunk():
 
     Defined as a closure so that Dask (cloudpickle) ships it by value: the workers need not
     import this module. On a worker it calls the worker's own (unpatched)
-    ``smigc.montecarlo.run_chunk``; in-process it calls the original kept aside.
+    ``smigc.studies.montecarlo.run_chunk``; in-process it calls the original kept aside.
     """
 
     def timed_run_chunk(campaign_json, c, out_dir, threads=None):
@@ -45,7 +45,7 @@ def _make_timed_run_chunk():
         import time
         from pathlib import Path
 
-        import smigc.montecarlo as m
+        import smigc.studies.montecarlo as m
 
         run_chunk = getattr(m, "_bench_original_run_chunk", m.run_chunk)
         warm = 0.0
@@ -54,8 +54,8 @@ def _make_timed_run_chunk():
             import pandas  # noqa: F401
             import pyarrow.parquet  # noqa: F401
 
-            from smigc import batch
             from smigc.scenario import Scenario
+            from smigc.studies import batch
 
             campaign = m.Campaign.from_json(campaign_json)
             _, s = campaign.member(0)

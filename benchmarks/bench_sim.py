@@ -1,9 +1,9 @@
-"""Benchmark sections for the engagement simulator (``smigc.sim``, ``smigc.batch``).
+"""Benchmark sections for the engagement simulator (``smigc.sim``, ``smigc.studies.batch``).
 
 * ``paper_run``: one paper engagement through :func:`smigc.simulate` per law (target
   <= 25 ms), with and without the history, and the whole ``smigc run paper`` command as a
   fresh process (target <= 6 s) with a per-phase breakdown.
-* ``batch_throughput``: engagement-seconds per wall second of :func:`smigc.batch.run` on
+* ``batch_throughput``: engagement-seconds per wall second of :func:`smigc.studies.batch.run` on
   1, 100 and 10,000 dispersed paper-like SMIGC engagements (goal >= 21,700 on 2 cores),
   and how the wall time splits into the serial Python packing and the compiled run.
 * ``step_cost``: one engine step apportioned with small single-threaded compiled loops:
@@ -32,18 +32,18 @@ import numpy as np
 from numba import njit, types
 
 from harness import Context, Row, Timing, best_of_interleaved, register, timing_row
-from smigc import batch as B
 from smigc import engine as E
-from smigc.dispersions import sample_member
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
 from smigc.f16.trim import trim_level
 from smigc.laws.interface import LAW_FUNCTION, TABLES_TYPE
 from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.laws.range_keeper import range_keeper_throttle
-from smigc.montecarlo import load_campaign_spec
 from smigc.scenario import Scenario, load_scenario
 from smigc.sim import pack, simulate
+from smigc.studies import batch as B
+from smigc.studies.dispersions import sample_member
+from smigc.studies.montecarlo import load_campaign_spec
 
 PAPER_TARGET_MS = 25.0
 CLI_TARGET_S = 6.0
@@ -156,7 +156,7 @@ out.mkdir(parents=True, exist_ok=True)
 result.write_csv(out / "history.csv")
 result.write_summary(out / "summary.json")
 t.append(time.perf_counter())
-from smigc.plots import write_figures
+from smigc.outputs.plots import write_figures
 t.append(time.perf_counter())
 write_figures([("", result)], out)
 t.append(time.perf_counter())
@@ -173,7 +173,7 @@ _PHASES = (
     ("cli_scenario", "import smigc.cli + load_scenario('paper')"),
     ("simulate", "first simulate() (loads the cached compiled code, trims, flies)"),
     ("files", "history.csv + summary.json"),
-    ("matplotlib", "import smigc.plots (matplotlib)"),
+    ("matplotlib", "import smigc.outputs.plots (matplotlib)"),
     ("figures", "Figures 2-5 as PNG"),
 )
 
@@ -362,7 +362,7 @@ def paper_run(ctx: Context) -> list[Row]:
 
 
 class _Probe:
-    """Time spent in sim.pack and in the compiled flight (batch.fly_arrays) inside smigc.batch.run."""
+    """Time spent in sim.pack and in the compiled flight (batch.fly_arrays) inside smigc.studies.batch.run."""
 
     def __init__(self):
         self.pack_s = 0.0
@@ -396,7 +396,7 @@ def _critical_steps(steps: np.ndarray, threads: int) -> int:
 
 @contextmanager
 def _probed(probe: _Probe):
-    """Wrap batch.pack and batch.fly_arrays (looked up at call time by smigc.batch) with timers."""
+    """Wrap batch.pack and batch.fly_arrays (looked up at call time by smigc.studies.batch) with timers."""
     orig_pack, orig_fly = B.pack, B.fly_arrays
 
     def timed_pack(*args, **kw):
@@ -1112,7 +1112,7 @@ def _copy_cycle(LSS, OO, PP, m):
 
 
 class _CompiledTimer:
-    """Fly scenarios through the public smigc.batch.run, timing only the compiled flight
+    """Fly scenarios through the public smigc.studies.batch.run, timing only the compiled flight
     (batch.fly_arrays, wrapped whatever its arguments); the steps come from the results'
     ``flown_s`` metric. No engine internals: this is the reference the parts add up to."""
 

@@ -1,6 +1,6 @@
 """Throughput sections of issue 12, each against one JSBSim process measured in the same run.
 
-* ``kernel_rate``: :func:`smigc.batch.run` on N = 10,000 dispersed ``paper-dispersed``
+* ``kernel_rate``: :func:`smigc.studies.batch.run` on N = 10,000 dispersed ``paper-dispersed``
   members, histories off, 2 threads, for SMIGC and PPG/DI: engagement-seconds per wall
   second (goal >= 21,700) and as a multiple of one JSBSim process (the ``jsbsim`` section's
   bare F-16 at 100 Hz, measured once per run).
@@ -49,7 +49,7 @@ from bench_sim import (
 )
 from harness import Context, Row, register
 from memory_probe import LazyMembers, RssSampler
-from smigc import batch as B
+from smigc.studies import batch as B
 
 HERE = Path(__file__).resolve().parent
 

@@ -3,7 +3,7 @@
 ``python benchmarks/engine_probe.py`` reads one JSON request per line on stdin and answers
 one JSON line on stdout. It uses only the public API that the engine before the law
 interface (``PYTHONPATH=/tmp/old/src``) and the current one share, :func:`smigc.sim.simulate`
-and :func:`smigc.batch.run`, so the same requests time both engines. Keeping one warm
+and :func:`smigc.studies.batch.run`, so the same requests time both engines. Keeping one warm
 worker per engine lets the caller interleave old and new rounds (old, new, old, new, ...)
 without paying an interpreter start or a cache load per round.
 
@@ -12,7 +12,7 @@ Requests (``op``):
 * ``hello``: versions, where ``smigc`` was imported from, numba threads;
 * ``paper``: ``number`` paper runs of law ``law`` (histories off unless ``history``),
   answering the wall of each ``simulate`` call and its ``Result.wall_time_s``;
-* ``batch``: ``smigc.batch.run`` on the first ``n`` valid members of ``paper-dispersed``
+* ``batch``: ``smigc.studies.batch.run`` on the first ``n`` valid members of ``paper-dispersed``
   (seed ``seed``; ``model_error`` false drops its model-error dispersions) with ``threads``
   numba threads, answering the wall and a checksum of the
   metrics (so the caller can check that both engines flew the same engagements);
@@ -30,9 +30,9 @@ import time
 def _members(cache: dict, seed: int, n: int, model_error: bool = True):
     """The first ``n`` valid members; without ``model_error`` the campaign's ``model.*``
     dispersions are left out (the chaser flies the nominal model, the law's)."""
-    from smigc.dispersions import sample_member
-    from smigc.montecarlo import load_campaign_spec
     from smigc.scenario import Scenario
+    from smigc.studies.dispersions import sample_member
+    from smigc.studies.montecarlo import load_campaign_spec
 
     def spec():
         base, disp = load_campaign_spec("paper-dispersed")
@@ -52,9 +52,9 @@ def main() -> int:
     import numba
 
     import smigc
-    from smigc import batch
     from smigc.scenario import load_scenario
     from smigc.sim import simulate
+    from smigc.studies import batch
 
     paper = load_scenario("paper")
     scenarios: dict[str, object] = {}

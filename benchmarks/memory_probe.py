@@ -1,7 +1,7 @@
-"""Resident memory of a large ``smigc.batch.run`` without histories, in a fresh process.
+"""Resident memory of a large ``smigc.studies.batch.run`` without histories, in a fresh process.
 
 ``python benchmarks/memory_probe.py N [--seed S] [--duration-s D] [--threads T]`` flies the
-first ``N`` members of the ``paper-dispersed`` campaign through :func:`smigc.batch.run`
+first ``N`` members of the ``paper-dispersed`` campaign through :func:`smigc.studies.batch.run`
 (histories off) and prints one JSON line: the wall and CPU time, and how much the process's
 resident set grew while the batch ran (``peak_rss_growth_b``: the peak of VmRSS, sampled every
 5 ms by a thread, minus VmRSS just before; ``maxrss_growth_b``: the same from
@@ -74,7 +74,7 @@ class RssSampler:
 
 class LazyMembers(Sequence):
     """The first ``n`` members of a campaign, sampled on access (a cache keeps one sub-batch's
-    worth, ``batch.SUB_BATCH``, which :func:`smigc.batch.run` indexes three times).
+    worth, ``batch.SUB_BATCH``, which :func:`smigc.studies.batch.run` indexes three times).
 
     Member ``i`` is the campaign's sample ``i``; an invalid sample (the dispersions can draw
     an unflyable scenario) is replaced by sample ``i + n``, ``i + 2n``, ...
@@ -82,13 +82,13 @@ class LazyMembers(Sequence):
     """
 
     def __init__(self, n: int, seed: int, spec: str = "paper-dispersed", duration_s: float | None = None):
-        from smigc.montecarlo import load_campaign_spec
+        from smigc.studies.montecarlo import load_campaign_spec
 
         self.n = n
         self.seed = seed
         self.duration_s = duration_s
         self.base, self.dispersions = load_campaign_spec(spec)
-        from smigc.batch import SUB_BATCH
+        from smigc.studies.batch import SUB_BATCH
 
         self._get = lru_cache(maxsize=SUB_BATCH + 8)(self._sample)
 
@@ -96,8 +96,8 @@ class LazyMembers(Sequence):
         return self.n
 
     def _sample(self, i: int):
-        from smigc.dispersions import sample_member
         from smigc.scenario import Scenario
+        from smigc.studies.dispersions import sample_member
 
         k = i
         while True:
@@ -130,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
 
     import numba
 
-    from smigc import batch
+    from smigc.studies import batch
 
     if args.threads:
         numba.set_num_threads(args.threads)

@@ -47,8 +47,8 @@ FINGERPRINT_FILES = (
     "src/smigc/laws/ppg_di.py",
     "src/smigc/laws/smigc_sta.py",
     "src/smigc/sim.py",
-    "src/smigc/batch.py",
-    "src/smigc/montecarlo.py",
+    "src/smigc/studies/batch.py",
+    "src/smigc/studies/montecarlo.py",
 )
 """Also every other ``src/smigc/laws/*.py`` and ``src/smigc/air*.py`` found (the real-air model),
 see :func:`fingerprint_files`."""

@@ -23,7 +23,7 @@ from collections import Counter
 import numpy as np
 
 import smigc
-from smigc import batch
+from smigc.studies import batch
 
 BEARINGS_DEG = range(0, 181, 15)
 ELEVATIONS_DEG = range(-60, 61, 15)

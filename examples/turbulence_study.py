@@ -36,8 +36,8 @@ from pathlib import Path
 import numpy as np
 
 import smigc
-from smigc import batch
-from smigc.plots import law_title
+from smigc.outputs.plots import law_title
+from smigc.studies import batch
 
 INTENSITIES = ("none", "light", "moderate", "severe")
 LATENCIES_S = (0.0, 0.02, 0.05)

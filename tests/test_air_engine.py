@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import smigc
-from smigc import batch, cli
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
 from smigc.scenario import load_scenario, scenario_from_dict
+from smigc.studies import batch, cli
 
 PAPER = load_scenario("paper").model_dump()
 
@@ -193,7 +193,7 @@ def test_bad_air_and_sensor_settings_exit_2_naming_the_field(text, field, tmp_pa
 
 
 def test_air_settings_are_dispersible():
-    from smigc.dispersions import parse_dispersions, sample_member
+    from smigc.studies.dispersions import parse_dispersions, sample_member
 
     base = load_scenario("paper")
     spec = parse_dispersions(
@@ -208,7 +208,7 @@ def test_air_settings_are_dispersible():
 
 
 def test_each_campaign_member_flies_its_own_turbulence_unless_the_seed_is_dispersed():
-    from smigc.dispersions import parse_dispersions, sample_member
+    from smigc.studies.dispersions import parse_dispersions, sample_member
 
     base = scenario(turbulence={"intensity": "moderate", "seed": 4})
     spec = parse_dispersions({"wind.speed_mps": {"uniform": [0.0, 5.0]}})

@@ -16,10 +16,10 @@ import pandas as pd
 import pytest
 
 import smigc
-from smigc import montecarlo as mc
-from smigc.dispersions import parse_dispersions
-from smigc.plots import DISTURBANCE_FILE, FIGURE_FILES, has_disturbance, write_figures
+from smigc.outputs.plots import DISTURBANCE_FILE, FIGURE_FILES, has_disturbance, write_figures
 from smigc.scenario import load_scenario, scenario_from_dict
+from smigc.studies import montecarlo as mc
+from smigc.studies.dispersions import parse_dispersions
 
 PAPER = load_scenario("paper").model_dump()
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -70,7 +70,7 @@ def test_a_steady_wind_alone_or_a_gust_alone_is_a_disturbance():
 
 
 def test_compare_draws_one_column_per_law_sharing_y_per_row(still, rough, tmp_path):
-    from smigc.plots import figure_disturbance
+    from smigc.outputs.plots import figure_disturbance
 
     fig = figure_disturbance([("a) ", still), ("b) ", rough)])
     axes = np.array(fig.axes).reshape(3, 2)

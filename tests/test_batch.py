@@ -1,4 +1,4 @@
-"""The batch engine (``smigc.batch.run``): members equal single runs, bounded memory.
+"""The batch engine (``smigc.studies.batch.run``): members equal single runs, bounded memory.
 
 Expected values come from flying each scenario alone with :func:`smigc.simulate` (the
 single-run path), never from the batch itself.
@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 
 import smigc
-from smigc import batch
 from smigc import engine as E
-from smigc.metrics import METRIC_NAMES
+from smigc.engine.metrics import METRIC_NAMES
 from smigc.result import Status
 from smigc.scenario import load_scenario, scenario_from_dict
+from smigc.studies import batch
 
 PAPER = load_scenario("paper").model_dump(mode="python")
 
@@ -284,7 +284,7 @@ def test_across_the_sub_batch_boundary_and_thread_counts():
 _MEMORY_SCRIPT = textwrap.dedent(
     """
     import copy, json, resource, sys
-    from smigc import batch
+    from smigc.studies import batch
     from smigc.scenario import load_scenario, scenario_from_dict
 
     n = int(sys.argv[1])

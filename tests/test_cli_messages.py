@@ -12,8 +12,8 @@ import sys
 import pytest
 
 from smigc import cli
-from smigc.dispersions import parse_dispersions
 from smigc.scenario import scenario_from_dict
+from smigc.studies.dispersions import parse_dispersions
 
 # (scenario dict, field, the section's valid keys that must be listed, suggestion)
 UNKNOWN = [

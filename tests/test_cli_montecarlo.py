@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 from smigc import cli
-from smigc.metrics import METRIC_NAMES
+from smigc.engine.metrics import METRIC_NAMES
 
 PAPER_TOML = resources.files("smigc").joinpath("scenarios/paper.toml").read_text()
 assert "duration_s = 130.0" in PAPER_TOML
@@ -543,7 +543,7 @@ def test_paper_preset_without_dispersions_repeats_the_paper_engagement(tmp_path,
 
 
 def test_paper_dispersed_preset(tmp_path):
-    from smigc import montecarlo as mc
+    from smigc.studies import montecarlo as mc
 
     base, dispersions = mc.load_campaign_spec("paper-dispersed")
     toml = tomllib.loads(resources.files("smigc").joinpath("scenarios/paper-dispersed.toml").read_text())

@@ -15,7 +15,10 @@ import pandas as pd
 import pytest
 
 from smigc.cli import main
-from smigc.envelope import (
+from smigc.outputs.envelope_plots import ENVELOPE_FIGURES
+from smigc.scenario import scenario_from_dict
+from smigc.sim import STOP_LIMITS
+from smigc.studies.envelope import (
     BEARING_PATH,
     ELEVATION_PATH,
     PARQUET_FILE,
@@ -28,9 +31,6 @@ from smigc.envelope import (
     reason_of,
     run_envelope,
 )
-from smigc.envelope_plots import ENVELOPE_FIGURES
-from smigc.scenario import scenario_from_dict
-from smigc.sim import STOP_LIMITS
 
 FIGURES = [name for name, _, _ in ENVELOPE_FIGURES.values()]
 
@@ -291,8 +291,8 @@ def test_reasons(status, capture, reason):
 
 
 def test_big_grids_run_in_chunks_and_draw_without_letters(tmp_path, monkeypatch):
-    import smigc.envelope as env
-    import smigc.envelope_plots as plots
+    import smigc.outputs.envelope_plots as plots
+    import smigc.studies.envelope as env
 
     monkeypatch.setattr(env, "BIG_GRID_CELLS", 3)
     monkeypatch.setattr(plots, "MAX_LETTERED", 2)

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import smigc
-from smigc import batch, cli
 from smigc.laws import LawError, known_laws, law_class, make_law, registry
 from smigc.scenario import load_scenario, scenario_from_dict
+from smigc.studies import batch, cli
 
 SHORT = {"simulation": {"duration_s": 3.0}}
 
@@ -150,7 +150,7 @@ def test_compare_flies_three_laws_with_a_panel_each(tmp_path, capsys):
 
 
 def test_controller_parameters_are_dispersible():
-    from smigc.dispersions import parse_dispersions, sample_member
+    from smigc.studies.dispersions import parse_dispersions, sample_member
 
     base = load_scenario("paper")
     spec = parse_dispersions({"controller.smigc.omega_n_rps": {"uniform": [0.9, 1.1]}})

@@ -12,13 +12,13 @@ import pytest
 import smigc
 from smigc import engine as E
 from smigc import status as st
-from smigc.batch import run as run_batch
 from smigc.f16.tables import packed_tables
 from smigc.laws import LawError
 from smigc.laws.context import observe
 from smigc.laws.registry import make_law
 from smigc.laws.smigc_ep import SMIGCEP
 from smigc.sim import pack
+from smigc.studies.batch import run as run_batch
 
 ALPHA_LIMIT_DEG = 25.0
 LOAD_LIMIT_G = 9.0

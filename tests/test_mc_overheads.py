@@ -13,10 +13,10 @@ import pandas as pd
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-from smigc import batch, cli, mc_plots
-from smigc import montecarlo as mc
 from smigc.result import Status
 from smigc.scenario import load_scenario, scenario_from_dict
+from smigc.studies import batch, cli, mc_plots
+from smigc.studies import montecarlo as mc
 
 SPEC = """
 [simulation]

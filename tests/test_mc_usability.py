@@ -17,9 +17,9 @@ import numpy as np
 import pandas as pd
 
 from smigc import cli
-from smigc import montecarlo as mc
-from smigc.mc_plots import STATUS_COLORS, STATUS_ORDER, _status_colors, figure_los_vs_settling, settling_title
+from smigc.outputs.mc_plots import STATUS_COLORS, STATUS_ORDER, _status_colors, figure_los_vs_settling, settling_title
 from smigc.result import Status
+from smigc.studies import montecarlo as mc
 
 
 def _frame() -> pd.DataFrame:

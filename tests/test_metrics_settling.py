@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from smigc import engine as E
-from smigc.metrics import SETTLING_RULE, metrics_from_accumulators, settling_window_s
+from smigc.engine.metrics import SETTLING_RULE, metrics_from_accumulators, settling_window_s
 
 DT = 0.01
 

@@ -24,9 +24,9 @@ import pytest
 
 import smigc
 from smigc import cli
-from smigc import montecarlo as mc
-from smigc.metrics import METRIC_NAMES
+from smigc.engine.metrics import METRIC_NAMES
 from smigc.scenario import scenario_from_dict
+from smigc.studies import montecarlo as mc
 
 PAPER_TOML = resources.files("smigc").joinpath("scenarios/paper.toml").read_text()
 assert "duration_s = 130.0" in PAPER_TOML and "[dispersions]" not in PAPER_TOML and "[sensors]" not in PAPER_TOML

@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smigc import montecarlo as mc
-from smigc.dispersions import engagement_seed, parse_dispersions
 from smigc.scenario import Scenario, load_scenario, scenario_from_dict
+from smigc.studies import montecarlo as mc
+from smigc.studies.dispersions import engagement_seed, parse_dispersions
 
 TABLE = {
     "geometry.range_m": {"uniform": [2500.0, 3800.0]},

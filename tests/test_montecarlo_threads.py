@@ -9,7 +9,7 @@ import threading
 import pandas as pd
 import pytest
 
-from smigc import montecarlo as mc
+from smigc.studies import montecarlo as mc
 
 SPEC = """
 [simulation]
@@ -131,7 +131,7 @@ def test_a_fresh_process_flies_on_threads_without_loading_the_kernels_first(spec
     out = tmp_path / "mc"
     code = (
         "import sys\nfrom pathlib import Path\n"
-        "from smigc import montecarlo as mc\n"
+        "from smigc.studies import montecarlo as mc\n"
         f"base, d, _ = mc.read_campaign_spec({str(tmp_path / 'spec.toml')!r})\n"
         "mc.execute(mc.Campaign(base, d, 6, 3, ('smigc',), 1), Path(sys.argv[1]), threads=2)\n"
     )

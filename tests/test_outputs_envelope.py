@@ -4,7 +4,7 @@ converted back by an independent geodesy library (pymap3d), and the bad input.
 
 The grids are small (2 x 2 and 3 x 1 cells, 10 s): the point is the outputs, not the laws.
 The re-flown cell is checked against a flight of the envelope's own cell scenario
-(:meth:`smigc.envelope.Grid.scenario`), flown here with its history.
+(:meth:`smigc.studies.envelope.Grid.scenario`), flown here with its history.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import pandas as pd
 import pytest
 
 from smigc import cli
-from smigc.envelope import BEARING_PATH, ELEVATION_PATH, PARQUET_FILE, SUMMARY_FILE, build_grid
+from smigc.studies.envelope import BEARING_PATH, ELEVATION_PATH, PARQUET_FILE, SUMMARY_FILE, build_grid
 from test_outputs_browser import PLOT_STATE, browser, not_blank, open_report  # noqa: F401 (browser: a fixture)
 
 LAWS = ["ppg-di", "smigc"]

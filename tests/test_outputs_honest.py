@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import pytest
 
 from smigc import load_scenario, simulate
-from smigc.plots import FIGURE_FILES, figure_attitude, figure_range_los, figure_surfaces, figure_trajectory
+from smigc.outputs.plots import FIGURE_FILES, figure_attitude, figure_range_los, figure_surfaces, figure_trajectory
 from smigc.scenario import scenario_from_dict
 
 ABEAM = {  # the target 2 km due east of a chaser heading north: LOS error 90 deg at t = 0
@@ -129,7 +129,7 @@ def test_stopped_run_draws_the_geometry_and_the_reason(abeam_runs):
 
 
 def test_single_stopped_run_writes_figures_that_say_so(abeam_runs, tmp_path):
-    from smigc.plots import write_figures
+    from smigc.outputs.plots import write_figures
 
     paths = write_figures([("", abeam_runs[1][1])], tmp_path)
     assert [p.name for p in paths] == list(FIGURE_FILES.values())

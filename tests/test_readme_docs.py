@@ -7,7 +7,7 @@ import re
 import tomllib
 from pathlib import Path
 
-from smigc.metrics import SETTLING_WINDOW_FRACTION, SETTLING_WINDOW_MIN_S
+from smigc.engine.metrics import SETTLING_WINDOW_FRACTION, SETTLING_WINDOW_MIN_S
 from smigc.scenario import SensorConfig, scenario_from_dict
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()

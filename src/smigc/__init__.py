@@ -48,6 +48,19 @@ from smigc.result import Result, Status  # noqa: E402
 from smigc.scenario import Scenario, load_scenario  # noqa: E402
 from smigc.sim import simulate  # noqa: E402
 
+_STUDIES = ("batch", "dispersions", "montecarlo", "envelope")
+
+
+def __getattr__(name: str):
+    """``from smigc import batch`` (and montecarlo, dispersions, envelope) as in 0.5: the modules
+    now live in :mod:`smigc.studies`."""
+    if name in _STUDIES:
+        import importlib
+
+        return importlib.import_module(f"smigc.studies.{name}")
+    raise AttributeError(f"module 'smigc' has no attribute {name!r}")
+
+
 __all__ = [
     "OBS",
     "PPGDI",

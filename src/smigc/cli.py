@@ -57,7 +57,7 @@ def _default_out(scenario, suffix: str) -> Path:
 
 
 def _write_run(result, out: Path) -> None:
-    from smigc.plots import write_figures
+    from smigc.outputs.plots import write_figures
 
     out.mkdir(parents=True, exist_ok=True)
     result.write_csv(out / "history.csv")
@@ -113,7 +113,7 @@ def _progress() -> bool:
 
 def law_title(name: str) -> str:
     """How tables and figures name a law (``PPG/DI``, ``SMIGC``; a user's law by its name)."""
-    from smigc.plots import law_title as title
+    from smigc.outputs.plots import law_title as title
 
     return title(name)
 
@@ -209,7 +209,7 @@ def metrics_table(results) -> str:
 def _cmd_compare(args) -> int:
     import json
 
-    from smigc.plots import write_figures
+    from smigc.outputs.plots import write_figures
     from smigc.result import _jsonable
     from smigc.scenario import load_scenario
     from smigc.sim import pack, simulate
@@ -263,7 +263,7 @@ def _departures_table(counts: dict, indent: str = "    ") -> list[str]:
 def _cmd_montecarlo(args) -> int:
     if not args.workers and args.scheduler is None:  # (a Dask client in this process makes cycles)
         collector_off()
-    from smigc import montecarlo as mc
+    from smigc.studies import montecarlo as mc
 
     if args.n < 1:
         raise ValueError(f"--n must be >= 1, got {args.n}")
@@ -331,9 +331,9 @@ def _cmd_montecarlo(args) -> int:
 
 
 def _cmd_replay(args) -> int:
-    from smigc import montecarlo as mc
     from smigc.scenario import Scenario
     from smigc.sim import simulate
+    from smigc.studies import montecarlo as mc
 
     src = Path(args.campaign)
     meta = src / mc.CAMPAIGN_FILE
@@ -506,7 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     outputs_cli.register_subcommands(sub)
 
-    from smigc.envelope import add_envelope_parser  # smigc envelope: capture-region maps
+    from smigc.studies.envelope import add_envelope_parser  # smigc envelope: capture-region maps
 
     add_envelope_parser(sub)
     return parser

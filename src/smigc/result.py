@@ -15,8 +15,8 @@ from smigc import engine as E
 from smigc import status as st
 from smigc import units
 from smigc.air.block import HISTORY_CHANNELS as AIR_HISTORY_CHANNELS
+from smigc.engine.metrics import SETTLING_RULE
 from smigc.laws.smigc import MIN_COS_LOS as SMIGC_MIN_COS_LOS
-from smigc.metrics import SETTLING_RULE
 
 
 class Status(enum.IntEnum):

@@ -447,7 +447,7 @@ def read_toml(spec: str | Path) -> tuple[dict, str, str]:
 def load_scenario(spec: str | Path = "paper") -> Scenario:
     """Load a preset (``"paper"``) or a TOML file into a validated :class:`Scenario`.
 
-    A campaign file's ``[dispersions]`` table is left to :mod:`smigc.montecarlo`: this
+    A campaign file's ``[dispersions]`` table is left to :mod:`smigc.studies.montecarlo`: this
     returns its nominal scenario.
 
     Raises

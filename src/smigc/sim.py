@@ -19,12 +19,12 @@ from smigc import __version__, units
 from smigc import engine as E
 from smigc import status as st
 from smigc.engine.compile import ensure_compiled
+from smigc.engine.metrics import metrics_from_accumulators
 from smigc.engine.targets import MANEUVER_KINDS
 from smigc.f16.tables import packed_tables
 from smigc.f16.trim import trim_level
 from smigc.laws.interface import Law, LawError
 from smigc.laws.smigc import MIN_COS_LOS
-from smigc.metrics import metrics_from_accumulators
 from smigc.result import CHANNEL_UNITS, Result, channels_from_history, status_from_code
 from smigc.scenario import Scenario, load_scenario
 

@@ -19,6 +19,7 @@ Fixed-step RK4, integer step counting (t = k dt), the law sampled at the step st
 its command held (zero-order hold) over the step.
 """
 
+from smigc.engine.accumulate import init_metrics  # noqa: F401
 from smigc.engine.compile import (  # noqa: F401
     air_kernel,
     compile_with_progress,
@@ -31,5 +32,4 @@ from smigc.engine.compile import (  # noqa: F401
 )
 from smigc.engine.layout import *  # noqa: F401, F403
 from smigc.engine.loop import AIR_SIGNATURE, ROWS_SIGNATURE, RUN_SIGNATURE, run_rows, run_steps, still_air  # noqa: F401
-from smigc.engine.metrics import init_metrics  # noqa: F401
 from smigc.engine.rk4 import plant_xdot, rk4_step  # noqa: F401

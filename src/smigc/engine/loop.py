@@ -10,6 +10,7 @@ from numba import njit, types
 from smigc import status as st
 from smigc.air.kernels import AIR_OUT_SIZE
 from smigc.engine import sensors
+from smigc.engine.accumulate import update_metrics
 from smigc.engine.layout import (
     C_CMD,
     C_DIAG,
@@ -88,7 +89,6 @@ from smigc.engine.layout import (
     W_WORK,
     W_XD_TRUTH,
 )
-from smigc.engine.metrics import update_metrics
 from smigc.engine.observe import all_finite, delayed_observation, observe_engagement
 from smigc.engine.rk4 import rk4_advance, target_speeds
 from smigc.f16 import kernels

@@ -1,113 +1,128 @@
-"""The loop's online metrics: accumulated at every recorded step, so that a batch keeps no history
-(:func:`smigc.metrics.metrics_from_accumulators` turns them into the named metrics)."""
+"""Engagement metrics from the engine's online accumulators (SI and degrees).
+
+The same accumulators run in single and batch runs, so a batch member's metrics equal
+the metrics of the same scenario flown alone.
+"""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit
 
-from smigc.engine.layout import (
-    M_FINAL_LOS,
-    M_FINAL_RANGE,
-    M_INITIAL_LOS,
-    M_LAST_BAD_LOS02,
-    M_LAST_BAD_LOS1,
-    M_LAST_BAD_LOS5,
-    M_LAST_BAD_RANGE,
-    M_LATE_REVERSALS,
-    M_MAX_ABS_BETA,
-    M_MAX_ALPHA,
-    M_MAX_LATE_LOS,
-    M_MAX_LOAD,
-    M_MIN_ALPHA,
-    M_MIN_LOAD,
-    M_MIN_RANGE,
-    M_PREV_EL,
-    M_REVERSALS,
-    M_ROWS,
-    M_SIGN_EL,
-    M_STATUS,
-    M_STEPS_AT_LIMIT,
-    M_STOP_LOS,
-    M_STOP_TIME,
-    P_CHATTER_START,
-    P_DT,
-    P_RD,
-    P_REV_RATE,
-    POSITION_LIMITS,
-    STATUS_RUNNING,
+from smigc import units
+from smigc.engine import layout as E
+
+METRIC_NAMES = (
+    "initial_los_error_deg",
+    "los_below_5deg_after_s",
+    "los_below_1deg_after_s",
+    "los_below_0p2deg_after_s",
+    "range_within_10m_after_s",
+    "min_range_m",
+    "final_range_m",
+    "final_los_error_deg",
+    "max_los_error_after_20s_deg",
+    "peak_alpha_deg",
+    "min_alpha_deg",
+    "peak_abs_beta_deg",
+    "peak_load_factor_g",
+    "min_load_factor_g",
+    "time_at_command_limits_s",
+    "command_reversals_per_s",
+    "command_reversals_per_s_after_20s",
+    "flown_s",
+    "stop_time_s",
+    "los_error_at_stop_deg",
 )
-from smigc.laws.observation import OBS
-
-_CACHE = True
 
 
-@njit(cache=_CACHE)
-def init_metrics(M):
-    """Reset the online metrics."""
-    M[:] = 0.0
-    M[M_LAST_BAD_LOS5] = -1.0
-    M[M_LAST_BAD_LOS1] = -1.0
-    M[M_LAST_BAD_LOS02] = -1.0
-    M[M_LAST_BAD_RANGE] = -1.0
-    M[M_MIN_RANGE] = np.inf
-    M[M_MAX_ALPHA] = -np.inf
-    M[M_MIN_ALPHA] = np.inf
-    M[M_MAX_LOAD] = -np.inf
-    M[M_MIN_LOAD] = np.inf
-    M[M_MAX_ABS_BETA] = 0.0
-    M[M_STATUS] = STATUS_RUNNING
-    M[M_STOP_TIME] = np.nan
-    M[M_STOP_LOS] = np.nan
+SETTLING_WINDOW_MIN_S = 5.0
+"""Shortest time a condition must hold after its settling time for the time to count, s."""
+SETTLING_WINDOW_FRACTION = 0.05
+"""... or this fraction of the run, whichever is longer."""
+SETTLING_RULE = (
+    "a settling time ('..._after_s') is the time after which the condition held to the end of a completed run; "
+    f"it counts only if the run then continued for at least max({SETTLING_WINDOW_MIN_S:g} s, "
+    f"{SETTLING_WINDOW_FRACTION:.0%} of the run), otherwise it is 'never' (null in files)"
+)
+"""The settling rule in words, written into summary.json files."""
 
 
-@njit(cache=_CACHE)
-def update_metrics(M, t, truth, S, cmd, P):
-    """Fold one recorded step into the online metrics; ``cmd`` are the surface commands (deg)."""
-    d2r = math.pi / 180.0
-    los = truth[OBS.los_error_rad]
-    rng = truth[OBS.range_ft]
-    load = truth[OBS.load_factor_g]
-    if los >= 5.0 * d2r:
-        M[M_LAST_BAD_LOS5] = t
-    if los >= 1.0 * d2r:
-        M[M_LAST_BAD_LOS1] = t
-    if los >= 0.2 * d2r:
-        M[M_LAST_BAD_LOS02] = t
-    if abs(rng - P[P_RD]) > 10.0 / 0.3048:
-        M[M_LAST_BAD_RANGE] = t
-    M[M_MIN_RANGE] = min(M[M_MIN_RANGE], rng)
-    M[M_MAX_ALPHA] = max(M[M_MAX_ALPHA], S[1])
-    M[M_MIN_ALPHA] = min(M[M_MIN_ALPHA], S[1])
-    M[M_MAX_ABS_BETA] = max(M[M_MAX_ABS_BETA], abs(S[2]))
-    M[M_MAX_LOAD] = max(M[M_MAX_LOAD], load)
-    M[M_MIN_LOAD] = min(M[M_MIN_LOAD], load)
-    at_limit = False
-    for i in range(3):
-        if abs(cmd[i]) >= POSITION_LIMITS[i] - 1e-9:
-            at_limit = True
-    if at_limit:
-        M[M_STEPS_AT_LIMIT] += 1.0
-    late = t >= P[P_CHATTER_START]
-    if late:
-        M[M_MAX_LATE_LOS] = max(M[M_MAX_LATE_LOS], los)
-    if M[M_ROWS] == 0:
-        M[M_INITIAL_LOS] = los
-    else:
-        threshold = P[P_REV_RATE] * P[P_DT]
-        for i in range(3):
-            d = cmd[i] - M[M_PREV_EL + i]
-            if abs(d) > threshold:
-                s = 1.0 if d > 0.0 else -1.0
-                if M[M_SIGN_EL + i] != 0.0 and s != M[M_SIGN_EL + i]:
-                    M[M_REVERSALS] += 1.0
-                    if late:
-                        M[M_LATE_REVERSALS] += 1.0
-                M[M_SIGN_EL + i] = s
-    for i in range(3):
-        M[M_PREV_EL + i] = cmd[i]
-    M[M_FINAL_LOS] = los
-    M[M_FINAL_RANGE] = rng
-    M[M_ROWS] += 1.0
+def settling_window_s(duration_s: float) -> float:
+    """The minimum hold after a settling time: max(5 s, 5 % of the run), s.
+
+    Parameters
+    ----------
+    duration_s
+        Flown duration of the run, s.
+    """
+    return max(SETTLING_WINDOW_MIN_S, SETTLING_WINDOW_FRACTION * duration_s)
+
+
+def _settle(last_bad: float, final_t: float, dt: float, completed: bool) -> float:
+    """Time after which a condition held to the end, s, or NaN ("never").
+
+    Parameters
+    ----------
+    last_bad
+        Time of the last step at which the condition was violated, s (negative: never).
+    final_t
+        Time of the last recorded step, s.
+    dt
+        Step, s.
+    completed
+        Whether the run flew its whole duration (a stopped run has no "end" to hold to).
+
+    Returns
+    -------
+    float
+        The settling time (0 if the condition always held), or NaN when the run stopped
+        early or the condition did not then hold for :func:`settling_window_s` (the rule
+        in :data:`SETTLING_RULE`).
+    """
+    if not completed:
+        return math.nan
+    settled = 0.0 if last_bad < 0.0 else round(last_bad + dt, 9)
+    if final_t - settled < settling_window_s(final_t) - 0.5 * dt:
+        return math.nan
+    return settled
+
+
+def metrics_from_accumulators(M: np.ndarray, dt: float, chatter_start_s: float) -> dict[str, float]:
+    """Named metrics from one engine metrics vector ``M`` (see :mod:`smigc.engine`)."""
+    rows = int(M[E.M_ROWS])
+    completed = int(M[E.M_STATUS]) == E.STATUS_COMPLETED
+    final_t = (rows - 1) * dt if rows else 0.0
+    flown = rows * dt if not completed else final_t
+    r2d = units.DEG_PER_RAD
+    ft = units.FT_TO_M
+    if rows == 0:
+        return dict.fromkeys(METRIC_NAMES, math.nan) | {
+            "flown_s": 0.0,
+            "stop_time_s": float(M[E.M_STOP_TIME]),
+            "los_error_at_stop_deg": float(M[E.M_STOP_LOS]) * r2d,
+        }
+    late_window = max(final_t - chatter_start_s, 0.0)
+    return {
+        "initial_los_error_deg": M[E.M_INITIAL_LOS] * r2d,
+        "los_below_5deg_after_s": _settle(M[E.M_LAST_BAD_LOS5], final_t, dt, completed),
+        "los_below_1deg_after_s": _settle(M[E.M_LAST_BAD_LOS1], final_t, dt, completed),
+        "los_below_0p2deg_after_s": _settle(M[E.M_LAST_BAD_LOS02], final_t, dt, completed),
+        "range_within_10m_after_s": _settle(M[E.M_LAST_BAD_RANGE], final_t, dt, completed),
+        "min_range_m": M[E.M_MIN_RANGE] * ft,
+        "final_range_m": M[E.M_FINAL_RANGE] * ft,
+        "final_los_error_deg": M[E.M_FINAL_LOS] * r2d,
+        "max_los_error_after_20s_deg": M[E.M_MAX_LATE_LOS] * r2d if final_t >= chatter_start_s else math.nan,
+        "peak_alpha_deg": M[E.M_MAX_ALPHA] * r2d,
+        "min_alpha_deg": M[E.M_MIN_ALPHA] * r2d,
+        "peak_abs_beta_deg": M[E.M_MAX_ABS_BETA] * r2d,
+        "peak_load_factor_g": float(M[E.M_MAX_LOAD]),
+        "min_load_factor_g": float(M[E.M_MIN_LOAD]),
+        "time_at_command_limits_s": M[E.M_STEPS_AT_LIMIT] * dt,
+        "command_reversals_per_s": M[E.M_REVERSALS] / flown if flown > 0 else math.nan,
+        "command_reversals_per_s_after_20s": M[E.M_LATE_REVERSALS] / late_window if late_window > 0 else math.nan,
+        "flown_s": flown,
+        "stop_time_s": float(M[E.M_STOP_TIME]),
+        "los_error_at_stop_deg": float(M[E.M_STOP_LOS]) * r2d,
+    }

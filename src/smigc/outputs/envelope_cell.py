@@ -1,8 +1,8 @@
 """One cell of an envelope, flown again with its history, for its Tacview ACMI file.
 
-An envelope (:mod:`smigc.envelope`) flies its cells on the batch engine, which keeps no
+An envelope (:mod:`smigc.studies.envelope`) flies its cells on the batch engine, which keeps no
 history. ``smigc envelope ... --acmi --cell K`` (and ``smigc acmi ENVELOPE_DIR --cell K``)
-rebuilds the cell's scenario with the envelope's own :meth:`smigc.envelope.Grid.scenario`
+rebuilds the cell's scenario with the envelope's own :meth:`smigc.studies.envelope.Grid.scenario`
 (the same base, axes and law, so the same bits), flies it with :func:`smigc.sim.simulate`,
 and writes ``cell-K.acmi`` beside the envelope through the ACMI writer
 (:func:`smigc.outputs.acmi.write_acmi`).
@@ -96,10 +96,10 @@ def parse_cell(spec: str, grid) -> CellChoice:
 
 
 def grid_of_folder(run: RunFolder):
-    """The :class:`smigc.envelope.Grid` an envelope folder was flown on, from its ``summary.json``
+    """The :class:`smigc.studies.envelope.Grid` an envelope folder was flown on, from its ``summary.json``
     (``base_scenario``, ``axes``, ``controller_specs``)."""
-    from smigc.envelope import Axis, Grid
     from smigc.scenario import scenario_from_dict
+    from smigc.studies.envelope import Axis, Grid
 
     summary = run.summary
     source = str(run.path / "summary.json")

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from smigc.envelope_plots import shared_limits
+from smigc.outputs.envelope_plots import shared_limits
 from smigc.outputs.report import _cell, _law_color, _rounded, _table, scenario_table
 from smigc.outputs.rundir import RunFolder, law_title
 

@@ -2,7 +2,7 @@
 
 A campaign is a base scenario, its dispersions, a seed, a size and the law(s) to fly.
 It is cut into chunks of consecutive engagements; each chunk is one compiled batch call
-(:func:`smigc.batch.run`) and is written to ``DIR/chunks/`` as soon as it finishes, so an
+(:func:`smigc.studies.batch.run`) and is written to ``DIR/chunks/`` as soon as it finishes, so an
 interrupted campaign resumes without redoing or losing work. Engagement ``i`` depends
 only on (seed, i), so results are identical whatever the chunking or the workers.
 """
@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from smigc import __version__
-from smigc.dispersions import Dispersion, check_against, engagement_seed, parse_dispersions, sample_member
-from smigc.metrics import SETTLING_RULE
+from smigc.engine.metrics import SETTLING_RULE
 from smigc.scenario import Scenario, read_toml, scenario_from_dict
+from smigc.studies.dispersions import Dispersion, check_against, engagement_seed, parse_dispersions, sample_member
 
 CAMPAIGN_FILE = "campaign.json"
 RESULTS_FILE = "results.parquet"
@@ -173,7 +173,7 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
         import numba
 
         numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    from smigc import batch
+    from smigc.studies import batch
 
     campaign = Campaign.from_json(campaign_json)
     local = _IN_PROCESS.get(out_dir)
@@ -230,7 +230,7 @@ the files stay the record (resume reads them)."""
 def _chunk_frame(campaign, lo, hi, law, rows, flown):
     import pandas as pd
 
-    from smigc.metrics import METRIC_NAMES
+    from smigc.engine.metrics import METRIC_NAMES
     from smigc.result import refine_stop, status_from_code
 
     n = hi - lo
@@ -321,7 +321,7 @@ def execute(
     ``report`` (a callable taking one line) hears what a resume found: nothing left to fly,
     or how many chunks remain.
 
-    Other chunked studies (:mod:`smigc.envelope`) reuse this machinery: ``campaign`` is then
+    Other chunked studies (:mod:`smigc.studies.envelope`) reuse this machinery: ``campaign`` is then
     any object with :class:`Campaign`'s ``n``, ``controllers``, ``chunk_size``, ``n_chunks``,
     ``chunk_bounds``, ``to_json``, ``from_json`` and ``identity``; ``chunk_fn(spec, c, out,
     threads)`` (a module-level function, so that Dask can ship it) flies and writes chunk
@@ -383,7 +383,7 @@ def in_process_threads() -> int:
 def _import_figures() -> None:
     """Import matplotlib for :func:`aggregate` (0.3 s), while the chunks fly instead of after."""
     with contextlib.suppress(ImportError):  # aggregate says so
-        import smigc.mc_plots  # noqa: F401
+        import smigc.outputs.mc_plots  # noqa: F401
 
 
 def _run_in_process(
@@ -639,7 +639,7 @@ def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None
     """Concatenate the chunks into results.parquet, write summary.json and the figures."""
     import pandas as pd
 
-    from smigc.mc_plots import write_campaign_figures
+    from smigc.outputs.mc_plots import write_campaign_figures
 
     files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
     if len(files) != campaign.n_chunks:

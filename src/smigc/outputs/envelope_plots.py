@@ -2,7 +2,7 @@
 
 Two axes give heat maps (first axis across, second up), one per law on a shared colour
 scale, with the reason of every cell that is not captured marked by its letter
-(:data:`smigc.envelope.REASONS`). One axis gives line plots, the laws on the same axes.
+(:data:`smigc.studies.envelope.REASONS`). One axis gives line plots, the laws on the same axes.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from smigc.envelope import BEARING_PATH, REASONS  # noqa: E402
+from smigc.studies.envelope import BEARING_PATH, REASONS  # noqa: E402
 
 ENVELOPE_FIGURES = {
     "capture_time_s": ("envelope_capture_time.png", "capture time (LOS < 1 deg for good after) [s]", "viridis_r"),
@@ -59,7 +59,7 @@ REASON_COLORS = {
 
 
 def _law_title(name: str) -> str:
-    from smigc.plots import law_title
+    from smigc.outputs.plots import law_title
 
     return law_title(name)
 

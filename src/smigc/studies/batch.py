@@ -20,8 +20,8 @@ import numba
 import numpy as np
 
 from smigc import engine as E
+from smigc.engine.metrics import METRIC_NAMES, metrics_from_accumulators
 from smigc.f16.tables import packed_tables
-from smigc.metrics import METRIC_NAMES, metrics_from_accumulators
 from smigc.result import Result, Status, channels_from_history, status_from_code
 from smigc.scenario import Scenario
 from smigc.sim import LATE_WINDOW_START_S, ensure_compiled, pack, stop_message

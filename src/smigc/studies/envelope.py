@@ -7,10 +7,10 @@ included). Every cell is flown by every law. A cell is **captured** when the run
 (``los_below_1deg_after_s`` is finite); its capture time is that metric. A cell that is not
 captured has one **reason** (:data:`REASONS`), from the run's status.
 
-Small grids are flown with one :func:`smigc.batch.run` per law (all cells at once, on
+Small grids are flown with one :func:`smigc.studies.batch.run` per law (all cells at once, on
 numba's threads). Big grids (more than :data:`BIG_GRID_CELLS` cells, or when Dask workers, a
 scheduler or ``resume`` are asked for) go through the Monte Carlo machinery
-(:func:`smigc.montecarlo.execute`): chunks of cells written to ``DIR/chunks/`` as they
+(:func:`smigc.studies.montecarlo.execute`): chunks of cells written to ``DIR/chunks/`` as they
 finish, local or remote Dask workers, ``--resume`` and a progress bar.
 
 On the grid ``geometry.los_bearing_deg`` is measured from the chaser's heading (bearing 0
@@ -18,7 +18,7 @@ is on the nose, 90 is off the right wing), unlike in ``[dispersions]``, where it
 north; the absolute bearing is in the table too (``initial_los_bearing_deg``).
 
 Outputs (:func:`write_envelope`): ``envelope.parquet`` (one row per cell and law),
-``summary.json`` and the figures of :mod:`smigc.envelope_plots`.
+``summary.json`` and the figures of :mod:`smigc.outputs.envelope_plots`.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from smigc.scenario import Scenario
 PARQUET_FILE = "envelope.parquet"
 SUMMARY_FILE = "summary.json"
 BIG_GRID_CELLS = 2000
-"""Grids with more cells than this run in chunks through :mod:`smigc.montecarlo`."""
+"""Grids with more cells than this run in chunks through :mod:`smigc.studies.montecarlo`."""
 DEFAULT_CHUNK_CELLS = 100
 """Cells per chunk (each chunk flies them with every law)."""
 MAX_AXES = 2
@@ -226,7 +226,7 @@ def canonical_path(path: str) -> str:
 
 def check_path(path: str, label: str) -> str:
     """The canonical path, or ``ValueError`` naming the axis when no scenario field has it."""
-    from smigc.dispersions import _field_exists
+    from smigc.studies.dispersions import _field_exists
 
     if not path:
         raise _axis_error(label, "no path (expected PATH=start:stop:step or PATH=v1,v2,...)")
@@ -327,7 +327,7 @@ def load_base(spec: str | Path | Scenario = "paper") -> tuple[Scenario, str]:
 
 
 def _set_path(data: dict, path: str, value) -> None:
-    from smigc.dispersions import _set_path as set_path
+    from smigc.studies.dispersions import _set_path as set_path
 
     set_path(data, path, value)
 
@@ -392,7 +392,7 @@ class Grid:
     """What an envelope flies: a base scenario, its axes, the laws, and how it is chunked.
 
     Cell ``i`` is the product of the axes' values in C order (the last axis varies fastest).
-    The interface of :class:`smigc.montecarlo.Campaign` that :func:`smigc.montecarlo.execute`
+    The interface of :class:`smigc.studies.montecarlo.Campaign` that :func:`smigc.studies.montecarlo.execute`
     uses (``n``, ``controllers``, ``chunk_size``, ``n_chunks``, ``chunk_bounds``, ``to_json``,
     ``from_json``, ``identity``), so that big grids run on its machinery.
     """
@@ -495,10 +495,10 @@ def _relative_bearing(bearing_deg: float, heading_deg: float) -> float:
 
 def _cells_frame(grid: Grid, cells: Sequence[int], law: str, scenarios: Sequence, flown):
     """Rows of ``cells`` flown by ``law``: ``scenarios[k]`` a Scenario or why it is invalid;
-    ``flown`` the :class:`~smigc.batch.BatchResult` of the valid ones, in order."""
+    ``flown`` the :class:`~smigc.studies.batch.BatchResult` of the valid ones, in order."""
     import pandas as pd
 
-    from smigc.metrics import METRIC_NAMES
+    from smigc.engine.metrics import METRIC_NAMES
     from smigc.result import status_from_code
 
     records: dict[str, list] = {"cell": list(cells)}
@@ -559,10 +559,10 @@ def _cells_frame(grid: Grid, cells: Sequence[int], law: str, scenarios: Sequence
 
 
 def fly_cells(grid: Grid, cells: Sequence[int], *, progress: bool = False):
-    """Fly ``cells`` with every law of the grid, one :func:`smigc.batch.run` per law; a DataFrame."""
+    """Fly ``cells`` with every law of the grid, one :func:`smigc.studies.batch.run` per law; a DataFrame."""
     import pandas as pd
 
-    from smigc import batch
+    from smigc.studies import batch
 
     frames = []
     for law in grid.controllers:
@@ -576,10 +576,10 @@ def fly_cells(grid: Grid, cells: Sequence[int], *, progress: bool = False):
 def run_grid_chunk(grid_json: dict, c: int, out_dir: str, threads: int | None = None) -> tuple[int, int]:
     """Fly chunk ``c`` of a grid and write ``out_dir/chunks/chunk-c.parquet`` atomically.
 
-    The chunk function :func:`smigc.montecarlo.execute` calls for an envelope (in-process or
+    The chunk function :func:`smigc.studies.montecarlo.execute` calls for an envelope (in-process or
     on a Dask worker); returns (chunk, cells flown).
     """
-    from smigc.montecarlo import CHUNK_DIR
+    from smigc.studies.montecarlo import CHUNK_DIR
 
     if threads is not None:
         import numba
@@ -598,7 +598,7 @@ def run_grid_chunk(grid_json: dict, c: int, out_dir: str, threads: int | None = 
 def _gather_chunks(grid: Grid, out: Path, *, wall_time_s: float | None = None):
     import pandas as pd
 
-    from smigc.montecarlo import CHUNK_DIR
+    from smigc.studies.montecarlo import CHUNK_DIR
 
     files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
     if len(files) != grid.n_chunks:
@@ -789,7 +789,7 @@ def run_envelope(
         Folder for ``envelope.parquet``, ``summary.json`` and the figures (nothing is
         written when ``None``; a chunked run needs it).
     workers, scheduler, resume, chunk_size
-        Chunked runs through :func:`smigc.montecarlo.execute`: local Dask workers
+        Chunked runs through :func:`smigc.studies.montecarlo.execute`: local Dask workers
         (``0``: chunks in this process), an existing scheduler, continue an interrupted run.
         Grids above :data:`BIG_GRID_CELLS` cells are chunked (in this process unless
         ``workers``/``scheduler`` say otherwise).
@@ -827,14 +827,14 @@ def fly_grid(
     figures: bool = True,
 ) -> EnvelopeResult:
     """Fly a validated :class:`Grid` (see :func:`run_envelope`)."""
-    from smigc import batch
+    from smigc.studies import batch
 
     if workers is not None and workers < 0:
         raise ValueError(f"--workers must be >= 0, got {workers}")
     out = Path(out) if out is not None else None
     start = time.perf_counter()
     if chunked(grid, workers=workers, scheduler=scheduler, resume=resume):
-        from smigc import montecarlo as mc
+        from smigc.studies import montecarlo as mc
 
         if out is None:
             raise ValueError(f"a grid of {grid.n} cells runs in chunks and needs an output folder (--out)")
@@ -888,7 +888,7 @@ def write_envelope(result: EnvelopeResult, out: str | Path, *, figures: bool = T
     os.replace(tmp, out / PARQUET_FILE)
     paths = []
     if figures:
-        from smigc.envelope_plots import write_envelope_figures
+        from smigc.outputs.envelope_plots import write_envelope_figures
 
         paths = write_envelope_figures(frame, result.grid, out)
         result.summary["figures"] = [p.name for p in paths]
