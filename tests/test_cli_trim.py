@@ -92,7 +92,7 @@ def test_trim_help_explains_tables(capsys):
         main(["trim", "--help"])
     assert info.value.code == 0
     out = " ".join(capsys.readouterr().out.split())
-    assert "--tables {textbook,aerobench}" in out
+    assert "--tables {textbook,aerobench,nasa-s119}" in out
     assert "AeroBench" in out and "textbook" in out and "default" in out
 
 

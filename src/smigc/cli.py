@@ -414,8 +414,9 @@ attitude (SI and degrees; --json for a machine-readable copy)."""
 
 TABLES_HELP = (
     "aerodynamic table set: 'textbook' (default; Stevens & Lewis as printed, reproduces the book's check case "
-    "and trims) or 'aerobench' (the AeroBenchVVPython transcription: 18 roll-moment CL and 2 CZ_ALPHA entries "
-    "differ; use it to compare with AeroBench's F-16)"
+    "and trims), 'aerobench' (the AeroBenchVVPython transcription: 18 roll-moment CL and 2 CZ_ALPHA entries "
+    "differ; use it to compare with AeroBench's F-16) or 'nasa-s119' (NASA's DAVE-ML F-16: the same 18 CL, "
+    "1 DLDR, 2 damping and 4 thrust entries differ; reproduces NASA's check cases)"
 )
 
 
@@ -436,7 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--turn-rate", type=float, default=0.0, help="turn rate, deg/s, positive right (default 0)")
     p.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, deg (default 0)")
     p.add_argument("--xcg", type=float, default=0.35, help="c.g. as a fraction of the mean chord (default 0.35)")
-    p.add_argument("--tables", choices=("textbook", "aerobench"), default="textbook", help=TABLES_HELP)
+    p.add_argument("--tables", choices=("textbook", "aerobench", "nasa-s119"), default="textbook", help=TABLES_HELP)
     p.add_argument("--json", action="store_true", help="print JSON (every field named with its SI unit)")
     p.set_defaults(func=_cmd_trim)
 

@@ -146,7 +146,7 @@ class SimulationConfig(_Strict):
     step_s: Annotated[float, Field(strict=True, gt=0.0, le=0.05, allow_inf_nan=False)] = 0.01
     actuators: Annotated[bool, Field(strict=True)] = True
     xcg: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] = 0.35
-    tables: Literal["textbook", "aerobench"] = "textbook"
+    tables: Literal["textbook", "aerobench", "nasa-s119"] = "textbook"
 
     @model_validator(mode="after")
     def _whole_steps(self):

@@ -59,7 +59,7 @@ def stevens_lewis_xdot(x, u, *, xcg: float = 0.35, tables: str = "textbook") -> 
     xcg
         Centre of gravity as a fraction of the mean chord (0.35 reference).
     tables
-        ``"textbook"`` or ``"aerobench"`` table set.
+        ``"textbook"``, ``"aerobench"`` or ``"nasa-s119"`` table set (:func:`smigc.f16.tables.packed_tables`).
 
     Returns
     -------

@@ -242,7 +242,7 @@ def trim(
     xcg
         Centre of gravity, fraction of the mean chord.
     tables
-        Table set, ``"textbook"`` or ``"aerobench"``.
+        Table set, ``"textbook"``, ``"aerobench"`` or ``"nasa-s119"``.
 
     Raises
     ------
