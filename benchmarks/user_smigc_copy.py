@@ -18,7 +18,7 @@ from smigc import status as st
 from smigc.laws.context import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
 from smigc.laws.interface import Law
 from smigc.laws.observation import OBS
-from smigc.laws.smigc import MIN_COS_LOS, SMIGC
+from smigc.laws.smigc import MIN_COS_LOS, SMIGC, paper_control_jacobian
 
 _CACHE = True
 
@@ -85,10 +85,7 @@ def equivalent_control(obs, full_jacobian, gdot, Gs, scratch, rhs):
     Bfu = scratch[2]
     control_jacobian(obs, Bfu)
     if full_jacobian <= 0.5:
-        for i in range(3):
-            for j in range(3):
-                if i != j:
-                    Bfu[i, j] = 0.0
+        paper_control_jacobian(Bfu)
     GB = scratch[3]
     matmul3(Gs, Bs, GB)
     matmul3(GB, Bfu, scratch[4])

@@ -339,16 +339,20 @@ def test_bf_structure_and_model_signs(samples):
         assert Bf[2, 2] < 0.0
 
 
-def test_diagonal_bf_option_differs_from_full_jacobian(samples):
+def test_paper_bf_option_differs_from_full_jacobian(samples):
     S, thr, P = samples[2]
     ctx, Bf, _ = observe(S, thr, P)
     u_full, _, _ = command(SMIGC(), ctx)
-    u_diag, _, _ = command(SMIGC(full_jacobian=False), ctx)
-    # with a diagonal B_f the off-diagonal roll/yaw coupling is ignored: a different command
-    assert np.abs(u_full - u_diag).max() > 1e-3
-    # ... and the same as the full law handed an explicitly diagonal B_f
-    u_diag2, _, _ = command(SMIGC(), with_bf(ctx, np.diag(np.diag(Bf))))
-    np.testing.assert_allclose(u_diag, u_diag2, rtol=1e-12, atol=1e-12)
+    u_paper, _, _ = command(SMIGC(full_jacobian=False), ctx)
+    # the paper's B_f drops the cross-control derivatives: a different command
+    assert np.abs(u_full - u_paper).max() > 1e-3
+    # ... and the same as the full law handed the paper's B_f (tests/test_law_paper_bf.py
+    # checks that matrix against I^-1 computed independently)
+    paper = Bf.copy()
+    sm.paper_control_jacobian(paper)
+    assert paper[0, 2] != 0.0 and paper[2, 0] != 0.0  # the I_xz coupling is kept
+    u_paper2, _, _ = command(SMIGC(), with_bf(ctx, paper))
+    np.testing.assert_allclose(u_paper, u_paper2, rtol=1e-12, atol=1e-12)
 
 
 # ---------------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ from numba import carray, njit
 from pydantic import Field
 
 from smigc import status as st
+from smigc.f16.kernels import C3, C4, C9
 from smigc.laws.context import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
@@ -38,7 +39,11 @@ class SMIGCParams(LawParams):
     omega_n_rps: float = Field(math.pi / 3.0, gt=0.0, description="natural frequency of the sliding surface (eq. 17)")
     k_per_s: float = Field(20.0, gt=0.0, description="reaching gain k, eta_i = k |sigma_i,max| (eq. 28)")
     sigma_floor: float = Field(0.05, gt=0.0, description="lower bound of sigma_i,max (sigma_3 is 0 at trim)")
-    full_jacobian: bool = Field(True, description="B_f as the full 3x3 Jacobian (else the paper's diagonal)")
+    full_jacobian: bool = Field(
+        True,
+        description="B_f as the full 3x3 Jacobian; false: the paper's B_f = I^-1 qbar S diag(b Cl_da, cbar Cm_de, "
+        "b Cn_dr) (eq. 22: cross-control derivatives dropped, the I_xz roll-yaw coupling kept)",
+    )
 
 
 @njit(cache=_CACHE)
@@ -91,6 +96,25 @@ def sliding_variables(obs, omega_n, zeta, sigma, gdot, Gs):
 
 
 @njit(cache=_CACHE)
+def paper_control_jacobian(B):
+    """The paper's B_f (eq. 22), I^-1 qbar S diag(b Cl_da, cbar Cm_de, b Cn_dr), in place of the
+    full Jacobian ``B`` (3, 3; rows p, q, r-dot, columns aileron, elevator, rudder).
+
+    ``B`` is I^-1 times the moment derivatives; with the model's roll-yaw block of I^-1,
+    [[c3, c4], [c4, c9]] (data README section 2), the rolling moment per aileron degree and the
+    yawing moment per rudder degree are recovered and the cross-control ones (Cl_dr, Cn_da)
+    dropped. I^-1 stays full: the roll-yaw coupling through I_xz, B[0, 2] = c4 N_dr and
+    B[2, 0] = c4 L_da, is the paper's. The pitch row has only its diagonal entry already.
+    """
+    det = C3 * C9 - C4 * C4
+    roll_per_aileron = (C9 * B[0, 0] - C4 * B[2, 0]) / det
+    yaw_per_rudder = (C3 * B[2, 2] - C4 * B[0, 2]) / det
+    B[0, 0], B[0, 2] = C3 * roll_per_aileron, C4 * yaw_per_rudder
+    B[2, 0], B[2, 2] = C4 * roll_per_aileron, C9 * yaw_per_rudder
+    B[0, 1], B[1, 0], B[1, 2], B[2, 1] = 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=_CACHE)
 def equivalent_control(obs, full_jacobian, gdot, Gs, scratch, rhs):
     """The inversion shared by SMIGC and its variants (eq. 26 without the reaching term).
 
@@ -103,10 +127,7 @@ def equivalent_control(obs, full_jacobian, gdot, Gs, scratch, rhs):
     Bfu = scratch[2]
     control_jacobian(obs, Bfu)
     if full_jacobian <= 0.5:
-        for i in range(3):
-            for j in range(3):
-                if i != j:
-                    Bfu[i, j] = 0.0
+        paper_control_jacobian(Bfu)
     GB = scratch[3]
     matmul3(Gs, Bs, GB)
     matmul3(GB, Bfu, scratch[4])

@@ -8,11 +8,13 @@ z_i = sigma_i / sigma_i,max::
     z-dot = -k1 |z|^(1/2) sign(z) + v,    v-dot = -k2 sign(z),
 
 with Levant's gains from one bound L (1/s^2) on the rate of change of the normalised
-perturbation: k1 = 1.5 sqrt(L), k2 = 1.1 L. Each controller step solves an implicit (backward)
-Euler step of the STA's closed loop (after Brogliato, Polyakov & Efimov 2020) over a horizon
-H of about four actuator lags, which has no discretisation chattering and keeps v's
-compensation of the perturbation; explicit Euler is an option for comparison. The method
-note is ``docs/smigc-sta.md``. Two tuning parameters: omega_n and L.
+perturbation: k1 = 1.5 sqrt(L), k2 = 1.1 L (L is tuned, not measured). Each controller step
+uses the rate of an implicit (backward) Euler step of the STA's closed loop (after Brogliato,
+Polyakov & Efimov 2020) over a horizon H of about four actuator lags, 20 steps: a saturated
+super-twisting law, a linear PI loop inside |z| <= H^2 k2 (0.88 at the defaults), with H a
+design parameter; not a discretisation of the exact STA. It has no discretisation chattering
+and keeps v's compensation of the perturbation; explicit Euler is an option for comparison.
+The method note is ``docs/smigc-sta.md``. Two tuning parameters: omega_n and L.
 """
 
 from __future__ import annotations
@@ -58,7 +60,11 @@ class SMIGCSTAParams(LawParams):
         "k2 = 1.1 L",
     )
     sigma_floor: float = Field(0.05, gt=0.0, description="lower bound of sigma_i,max (sigma_3 is 0 at trim)")
-    full_jacobian: bool = Field(True, description="B_f as the full 3x3 Jacobian (else the paper's diagonal)")
+    full_jacobian: bool = Field(
+        True,
+        description="B_f as the full 3x3 Jacobian; false: the paper's B_f = I^-1 qbar S diag(b Cl_da, cbar Cm_de, "
+        "b Cn_dr) (eq. 22: cross-control derivatives dropped, the I_xz roll-yaw coupling kept)",
+    )
     implicit_discretisation: bool = Field(
         True, description="implicit Euler step of the STA closed loop (docs/smigc-sta.md); false: explicit Euler"
     )
@@ -197,7 +203,7 @@ def smigc_sta_step(obs, params, state, tables, cmd_deg, diag):
 
 
 class SMIGCSTA(Law):
-    """SMIGC with the super-twisting reaching law, implicitly discretised (docs/smigc-sta.md)."""
+    """SMIGC with a saturated super-twisting reaching law (docs/smigc-sta.md)."""
 
     name = "smigc-sta"
     description = "SMIGC's surfaces and inversion with a super-twisting (2nd-order sliding) reaching law"
