@@ -17,8 +17,10 @@ the envelope:
 Energy protections act on the command: a climb limit that protects a minimum speed, |gamma|
 <= 60 deg, and a closure limit that raises the aim above the target (a yo-yo) when pure
 pursuit would close faster than the aircraft can brake. The control is the paper's eq. (26)
-with tanh reaching (eq. 29), through the full control Jacobian. Three tuning parameters:
-omega_n, k and the bank gain; six limits (aircraft data).
+with tanh reaching (eq. 29), through the full control Jacobian: a cascaded pursuit autopilot
+on SMIGC's inversion. Three tuning parameters: omega_n, k and the bank gain; six limits. Some
+values were set from the capture grid (k, the roll-rate limit, the climb limit's gain):
+docs/smigc-ep.md section 7 gives each constant's origin.
 """
 
 from __future__ import annotations
@@ -68,22 +70,29 @@ MIN_LIFT_SLOPE_LBF = 1.0
 
 
 class SMIGCEPParams(LawParams):
-    """SMIGC-EP parameters: three tuning gains and six limits (aircraft data, docs/smigc-ep.md section 7)."""
+    """SMIGC-EP parameters: three tuning gains and six limits (each one's origin: docs/smigc-ep.md section 7)."""
 
     omega_n_rps: float = Field(
         math.pi / 3.0, gt=0.0, description="natural frequency of the sliding surface (eq. 17), tuning"
     )
-    k_per_s: float = Field(10.0, gt=0.0, description="reaching gain k, eta_i = k sigma_i,max (eq. 28), tuning")
+    k_per_s: float = Field(
+        10.0, gt=0.0, description="reaching gain k, eta_i = k sigma_i,max (eq. 28), tuning (set from the capture grid)"
+    )
     bank_gain_rps: float = Field(3.0, gt=0.0, description="bank-angle error to roll-rate gain, tuning")
     alpha_max_deg: float = Field(25.0, gt=0.0, le=40.0, description="angle-of-attack limit (F-16 FLCS), aircraft data")
     load_factor_max_g: float = Field(9.0, gt=1.0, le=15.0, description="load-factor limit, aircraft data")
-    roll_rate_max_dps: float = Field(90.0, gt=0.0, le=720.0, description="wind-axis roll-rate limit, aircraft data")
-    min_speed_mps: float = Field(100.0, gt=0.0, description="speed the climb limit protects, aircraft data")
+    roll_rate_max_dps: float = Field(
+        90.0,
+        gt=0.0,
+        le=720.0,
+        description="wind-axis roll-rate command limit at alpha = 0, set from the capture grid (not the F-16's)",
+    )
+    min_speed_mps: float = Field(100.0, gt=0.0, description="speed the climb limit protects, design choice")
     closure_decel_mps2: float = Field(
         1.5, gt=0.0, description="deceleration the closure limit counts on (F-16 idle drag), aircraft data"
     )
     separation_m: float = Field(
-        100.0, gt=0.0, description="range at which the closure limit wants zero closure, engagement data"
+        100.0, gt=0.0, description="range at which the closure limit wants zero closure, design choice"
     )
 
 
