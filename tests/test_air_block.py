@@ -286,7 +286,7 @@ def test_discretisation_matches_van_loan():
 
 
 # ---- discrete gust ---------------------------------------------------------------------------
-@pytest.mark.parametrize("shape", ["one-minus-cosine", "ramp"])
+@pytest.mark.parametrize("shape", ["one-minus-cosine-bump", "one-minus-cosine"])
 def test_one_minus_cosine_gust_shape_and_peak(shape):
     gust = GustConfig(start_s=1.0, length_m=120.0, amplitude_mps=-6.0, direction="w", shape=shape)
     params = pack(None, None, gust, STEP_S)
@@ -294,7 +294,7 @@ def test_one_minus_cosine_gust_shape_and_peak(shape):
     t = np.arange(300) * STEP_S
     x_ft = np.clip((t - 1.0) * V_FPS, 0.0, None)
     length_ft = 120.0 / FT
-    if shape == "one-minus-cosine":
+    if shape == "one-minus-cosine-bump":
         expected = np.where(x_ft < length_ft, 0.5 * (1.0 - np.cos(2.0 * np.pi * x_ft / length_ft)), 0.0)
     else:
         expected = np.where(x_ft < length_ft, 0.5 * (1.0 - np.cos(np.pi * x_ft / length_ft)), 1.0)
@@ -302,7 +302,7 @@ def test_one_minus_cosine_gust_shape_and_peak(shape):
     assert out[:, 5] == pytest.approx(expected, abs=1e-9)
     assert np.all(out[:, [0, 1, 2, 3, 4, 6, 7, 8]] == 0.0)
     assert out[:, 5].min() == pytest.approx(-6.0 / FT, rel=1e-3)  # the peak, sampled within 5 ft of it
-    if shape == "one-minus-cosine":
+    if shape == "one-minus-cosine-bump":
         peak_k = int(np.argmin(out[:, 5]))
         assert (peak_k * STEP_S - 1.0) * V_FPS == pytest.approx(length_ft / 2.0, abs=V_FPS * STEP_S)
 

@@ -81,8 +81,9 @@ def test_a_vertical_gust_tilts_the_relative_wind_by_atan_wg_over_v():
         assert abs(got[5] - still[5]) > 1e-3  # CZ really moved
 
 
-def test_the_discrete_gust_peaks_at_its_amplitude_halfway_through_it():
+def test_the_discrete_gust_bump_peaks_at_its_amplitude_halfway_through_it():
     gust = {"start_s": 10.0, "length_m": 600.0, "amplitude_mps": 8.0, "direction": "w"}
+    gust["shape"] = "one-minus-cosine-bump"
     r = smigc.simulate(scenario(simulation={"duration_s": 20.0}, gust=gust))
     w = r["gust_w_mps"]
     assert w.max() == pytest.approx(8.0, rel=1e-3)

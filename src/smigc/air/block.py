@@ -15,7 +15,7 @@ from smigc.air.milspec import INTENSITY_CODE, MODEL_CODE
 from smigc.units import FT_TO_M, M_TO_FT
 
 SHEAR_CODE = {"none": 0, "power": 1, "log": 2}
-GUST_SHAPE_CODE = {"one-minus-cosine": 0, "ramp": 1}
+GUST_SHAPE_CODE = {"one-minus-cosine-bump": 0, "one-minus-cosine": 1, "ramp": 1}
 _MASK64 = (1 << 64) - 1
 _TURBULENCE_SALT = 0x7475726275_6C656E  # "turbulen": keeps the stream apart from sensor noise
 

@@ -124,18 +124,21 @@ class TurbulenceConfig(_Strict):
 class GustConfig(_Strict):
     """The MIL-F-8785C discrete gust, a 1−cosine in distance flown through the air.
 
-    ``shape = "one-minus-cosine"``: v(x) = A/2 (1 − cos(2π x / length_m)) for 0 ≤ x ≤ length_m
-    (peak A at x = length_m / 2, back to zero at the end). ``shape = "ramp"``: MIL-F-8785C
-    3.7.3's ramp, v(x) = A/2 (1 − cos(π x / length_m)) up to x = length_m, then A held.
-    x is the distance flown since ``start_s``. ``direction`` is a body axis or a body-axes
-    vector (normalised; the amplitude carries the sign).
+    ``shape = "one-minus-cosine"`` (default): MIL-F-8785C 3.7.3's 1−cosine gust (MATLAB's
+    Discrete Wind Gust Model is the same), v(x) = A/2 (1 − cos(π x / length_m)) for
+    0 ≤ x ≤ length_m, then A held (length_m is the standard's gust length d_m).
+    ``"ramp"`` is the same shape under its former name. ``shape = "one-minus-cosine-bump"``:
+    the full 1−cosine bump, v(x) = A/2 (1 − cos(2π x / length_m)) for 0 ≤ x ≤ length_m, zero
+    beyond (peak A at x = length_m / 2; the default up to smigc 0.5.2). x is the distance
+    flown since ``start_s``. ``direction`` is a body axis or a body-axes vector (normalised; the
+    amplitude carries the sign).
     """
 
     start_s: NonNegative = 0.0
     length_m: Positive = 120.0
     amplitude_mps: Finite = 5.0
     direction: Literal["u", "v", "w"] | tuple[Finite, Finite, Finite] = "w"
-    shape: Literal["one-minus-cosine", "ramp"] = "one-minus-cosine"
+    shape: Literal["one-minus-cosine", "one-minus-cosine-bump", "ramp"] = "one-minus-cosine"
 
     @model_validator(mode="after")
     def _direction_not_zero(self):

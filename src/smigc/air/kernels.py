@@ -258,8 +258,8 @@ def wind_gradient_ned_per_s(params, altitude_ft, out):
 def gust_factor(shape_code, x_ft, length_ft):
     """The 1−cosine gust's profile (0..1) at distance ``x_ft`` into a gust of ``length_ft``.
 
-    shape 0: (1 − cos(2π x / L)) / 2 on [0, L], zero outside (peak 1 at L / 2);
-    shape 1 (MIL-F-8785C 3.7.3 ramp): (1 − cos(π x / L)) / 2 on [0, L], 1 beyond.
+    shape 0 (the full bump): (1 − cos(2π x / L)) / 2 on [0, L], zero outside (peak 1 at L / 2);
+    shape 1 (MIL-F-8785C 3.7.3, the default): (1 − cos(π x / L)) / 2 on [0, L], 1 beyond.
     """
     if x_ft <= 0.0:
         return 0.0

@@ -13,7 +13,8 @@ same numbers in its von Kármán form).
   probability-of-exceedance table (light 1e-2, moderate 1e-3, severe 1e-5), linear in
   altitude between its points; L = 1750 ft (Dryden) or 2500 ft (von Kármán) on all axes.
 - 1000 < h < 2000 ft: σ and L linear in h between their values at 1000 ft and at 2000 ft
-  (MATLAB's Aerospace Blockset interpolates its outputs the same way; JSBSim does it on σ, L).
+  (MATLAB's Aerospace Blockset interpolates its outputs between the same two altitudes; JSBSim
+  blends σ towards the table read at the current altitude instead: docs/air.md section 3).
 """
 
 from __future__ import annotations
