@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 import smigc
+from smigc import cli
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
 from smigc.scenario import load_scenario, scenario_from_dict
-from smigc.studies import batch, cli
+from smigc.studies import batch
 
 PAPER = load_scenario("paper").model_dump()
 

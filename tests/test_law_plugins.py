@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 
 import smigc
+from smigc import cli
 from smigc.laws import LawError, known_laws, law_class, make_law, registry
 from smigc.scenario import load_scenario, scenario_from_dict
-from smigc.studies import batch, cli
+from smigc.studies import batch
 
 SHORT = {"simulation": {"duration_s": 3.0}}
 

@@ -13,9 +13,11 @@ import pandas as pd
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
+from smigc import cli
+from smigc.outputs import mc_plots
 from smigc.result import Status
 from smigc.scenario import load_scenario, scenario_from_dict
-from smigc.studies import batch, cli, mc_plots
+from smigc.studies import batch
 from smigc.studies import montecarlo as mc
 
 SPEC = """
