@@ -40,6 +40,7 @@ from numba.core.dispatcher import Dispatcher
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from smigc import status as st
+from smigc.laws.numba_cache import enable_module_keyed_cache
 
 DIAG_SIZE = 8
 """Most diagnostic channels a law may report."""
@@ -171,7 +172,8 @@ class Law:
         if isinstance(fn, staticmethod):
             fn = fn.__func__
         if not isinstance(fn, Dispatcher):
-            fn = njit(cache=True)(fn)
+            fn = njit(fn)
+            enable_module_keyed_cache(fn)
         try:
             fn.compile(LAW_SIGNATURE)
         except Exception as exc:  # numba raises many kinds; all mean "does not compile"

@@ -14,6 +14,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 from smigc.laws.interface import Law, LawError, check_law_class, first_line
+from smigc.laws.numba_cache import module_keyed_caching
 
 ENTRY_POINT_GROUP = "smigc.laws"
 
@@ -64,7 +65,8 @@ def _load_file(path: Path, spec: str):
     module = importlib.util.module_from_spec(module_spec)
     sys.modules[module_name] = module
     try:
-        module_spec.loader.exec_module(module)
+        with module_keyed_caching(module_name):
+            module_spec.loader.exec_module(module)
     except Exception as exc:
         del sys.modules[module_name]
         raise LawError(f"law '{spec}': {path} does not import: {type(exc).__name__}: {first_line(exc)}") from None
