@@ -53,7 +53,10 @@ def _cmd_trim(args) -> int:
 
 
 def _default_out(scenario, suffix: str) -> Path:
-    return Path("out") / f"{scenario.name}-{suffix}"
+    """``out/<scenario name>-<suffix>``, both made safe as one folder name (never outside ``out/``)."""
+    from smigc.outputs.rundir import safe_folder_name
+
+    return Path("out") / safe_folder_name(f"{safe_folder_name(scenario.name)}-{safe_folder_name(suffix)}")
 
 
 def _write_run(result, out: Path) -> None:
@@ -209,6 +212,7 @@ def metrics_table(results) -> str:
 def _cmd_compare(args) -> int:
     import json
 
+    from smigc.outputs.rundir import safe_folder_name
     from smigc.plots import write_figures
     from smigc.result import _jsonable
     from smigc.scenario import load_scenario
@@ -219,6 +223,10 @@ def _cmd_compare(args) -> int:
     laws = [scenario.law(spec) for spec in specs]
     if len({law.name for law in laws}) != len(laws):
         raise ValueError(f"--controllers: two of {', '.join(specs)} are the same law")
+    if len({safe_folder_name(law.name) for law in laws}) != len(laws):
+        raise ValueError(
+            f"--controllers: two of {', '.join(specs)} would write one folder (names alike but for symbols)"
+        )
     for law in laws:
         pack(scenario, law)
     out = Path(args.out) if args.out else _default_out(scenario, "compare")
@@ -229,7 +237,7 @@ def _cmd_compare(args) -> int:
     lines = []
     for law in laws:
         result = simulate(scenario, law, progress=_progress())
-        sub = out / law.name
+        sub = out / safe_folder_name(law.name)
         sub.mkdir(parents=True, exist_ok=True)
         result.write_csv(sub / "history.csv")
         result.write_summary(sub / "summary.json")
@@ -332,6 +340,7 @@ def _cmd_montecarlo(args) -> int:
 
 def _cmd_replay(args) -> int:
     from smigc import montecarlo as mc
+    from smigc.outputs.rundir import safe_folder_name
     from smigc.scenario import Scenario
     from smigc.sim import simulate
 
@@ -351,7 +360,7 @@ def _cmd_replay(args) -> int:
     result.seed = mc.engagement_seed(campaign.seed, args.engagement)
     result.extra["engagement"] = args.engagement
     result.extra["sampled"] = values
-    out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{scenario.law().name}"
+    out = Path(args.out) if args.out else src / safe_folder_name(f"replay-{args.engagement}-{scenario.law().name}")
     _write_run(result, out)
     _print_result(result, out)
     outputs_cli.write_requested(args, out)

@@ -990,6 +990,7 @@ def cmd_envelope(args) -> int:
         args.scenario, laws, axes, range_m=args.range_m, duration_s=args.duration_s, chunk_size=args.chunk_size
     )
     from smigc.outputs.cli import check_envelope_request, write_envelope_requested
+    from smigc.outputs.rundir import safe_folder_name
 
     cell_choice = check_envelope_request(args, grid)  # a bad --cell stops before anything is flown
     for a in grid.axes:
@@ -999,7 +1000,7 @@ def cmd_envelope(args) -> int:
             if others:
                 print(f"smigc: warning: axis {a.path} does not change {', '.join(others)}", file=sys.stderr)
     name = "paper" if str(args.scenario) == "paper" else grid.base.name
-    out = Path(args.out) if args.out else Path("out") / f"{name}-envelope"
+    out = Path(args.out) if args.out else Path("out") / f"{safe_folder_name(name)}-envelope"
     _prepare([grid.base.law(law) for law in grid.controllers])
     shape = " x ".join(f"{len(a.values)} {a.path}" for a in grid.axes)
     print(f"envelope: {grid.n} cells ({shape}) x {len(grid.controllers)} laws on {grid.base_description}")

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from smigc.outputs.geodesy import ned_to_geodetic
-from smigc.outputs.rundir import Flight, RunFolder, site_of
+from smigc.outputs.rundir import Flight, RunFolder, safe_folder_name, site_of
 
 DEFAULT_RATE_HZ = 20.0
 CHASER_COLORS = ("Blue", "Green", "Cyan", "Violet", "Orange", "Yellow")
@@ -244,8 +244,9 @@ def write_acmi(run: RunFolder, path: str | Path, rate_hz: float = DEFAULT_RATE_H
 
 
 def default_acmi_path(run: RunFolder, zipped: bool = False) -> Path:
-    """``DIR/<scenario>.acmi`` (``.zip.acmi`` when zipped)."""
-    return run.path / (f"{run.name}.zip.acmi" if zipped else f"{run.name}.acmi")
+    """``DIR/<scenario>.acmi`` (``.zip.acmi`` when zipped), the name made safe as a file name."""
+    name = safe_folder_name(run.name)
+    return run.path / (f"{name}.zip.acmi" if zipped else f"{name}.acmi")
 
 
 __all__ = ["DEFAULT_RATE_HZ", "Flight", "acmi_text", "default_acmi_path", "sample_rows", "write_acmi"]

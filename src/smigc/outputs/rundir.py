@@ -15,6 +15,7 @@ Folder kinds (:attr:`RunFolder.kind`): ``"run"`` (one flight, also what ``replay
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +33,28 @@ ENVELOPE_SUMMARY_KEYS = ("axes", "capture_criterion", "by_controller")
 LAW_TITLES = {"smigc": "SMIGC", "ppg-di": "PPG/DI"}
 
 POSITION_COLUMNS = ("time_s", "north_m", "east_m", "altitude_m", "target_north_m", "target_east_m", "target_altitude_m")
+
+
+_UNSAFE_CHARS = re.compile(r"[^\w.+\- ]+")
+_DOT_RUNS = re.compile(r"\.{2,}")
+_FILLER_RUNS = re.compile(r"_{2,}")
+FOLDER_NAME_CHARS = 80
+"""Longest name :func:`safe_folder_name` returns (a file system takes 255 bytes a component)."""
+
+
+def safe_folder_name(name: str, fallback: str = "unnamed") -> str:
+    """One path component made from a scenario's or a law's ``name``, to build default outputs from.
+
+    A name is the user's text, not a path: ``"../../x"``, ``"/tmp/x"`` or ``"a/b"`` must not
+    lead a default output out of ``out/`` (or out of the folder named with ``--out``). Letters,
+    digits, ``_ . + -`` and spaces are kept, so a readable name (``paper``, ``lead-pursuit``,
+    ``My run 2``) is unchanged; any other run of characters, and any run of dots, becomes one
+    ``_``; leading and trailing dots, spaces and ``_`` go (no hidden file, no ``..``), and the
+    result is cut to :data:`FOLDER_NAME_CHARS`. ``fallback`` stands for a name with nothing left.
+    """
+    text = _DOT_RUNS.sub("_", _UNSAFE_CHARS.sub("_", str(name)))
+    text = _FILLER_RUNS.sub("_", text).strip(" ._")[:FOLDER_NAME_CHARS].rstrip(" ._")
+    return text or fallback
 
 
 def law_title(law: str) -> str:
