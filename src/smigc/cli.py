@@ -338,6 +338,19 @@ def _cmd_montecarlo(args) -> int:
     return 0
 
 
+def _announce_law_code(campaign_json: dict, meta: Path) -> None:
+    """Say which law code a campaign file names before reading it imports (and runs) that code."""
+    from smigc.laws.registry import law_code
+
+    base = campaign_json.get("base") if isinstance(campaign_json, dict) else None
+    controller = base.get("controller") if isinstance(base, dict) else None
+    specs = [controller.get("kind")] if isinstance(controller, dict) else []
+    laws = campaign_json.get("controllers") if isinstance(campaign_json, dict) else None
+    specs += laws if isinstance(laws, list) else []
+    for code in dict.fromkeys(filter(None, map(law_code, specs))):
+        print(f"smigc: {meta} names the law in {code}: loading it runs its code", file=sys.stderr)
+
+
 def _cmd_replay(args) -> int:
     from smigc import montecarlo as mc
     from smigc.outputs.rundir import safe_folder_name
@@ -348,7 +361,9 @@ def _cmd_replay(args) -> int:
     meta = src / mc.CAMPAIGN_FILE
     if not meta.is_file():
         raise ValueError(f"{src}: not a campaign folder ({mc.CAMPAIGN_FILE} missing)")
-    campaign = mc.Campaign.from_json(json.loads(meta.read_text()))
+    data = json.loads(meta.read_text())
+    _announce_law_code(data, meta)
+    campaign = mc.Campaign.from_json(data)
     law = args.controller or campaign.controllers[0]
     if law not in campaign.controllers:
         raise ValueError(f"--controller {law}: the campaign flew {', '.join(campaign.controllers)}")
@@ -360,7 +375,7 @@ def _cmd_replay(args) -> int:
     result.seed = mc.engagement_seed(campaign.seed, args.engagement)
     result.extra["engagement"] = args.engagement
     result.extra["sampled"] = values
-    out = Path(args.out) if args.out else src / safe_folder_name(f"replay-{args.engagement}-{scenario.law().name}")
+    out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{safe_folder_name(scenario.law().name)}"
     _write_run(result, out)
     _print_result(result, out)
     outputs_cli.write_requested(args, out)

@@ -20,7 +20,7 @@ from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig, check_aga
 from smigc.config_base import Finite, NonNegative, Positive, _Strict
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
-from smigc.laws.registry import canonical_name, known_laws, law_class
+from smigc.laws.registry import canonical_name, known_laws, law_class, resolve_law_spec
 
 PRESETS = ("paper", "paper-dispersed")
 MAX_STEPS = 2_000_000
@@ -428,8 +428,12 @@ def scenario_from_dict(data: dict, *, source: str = "scenario", name: str | None
 
 
 def read_toml(spec: str | Path) -> tuple[dict, str, str]:
-    """Parse a preset name or a TOML file: (data, source for messages, scenario name)."""
-    if isinstance(spec, str) and spec in PRESETS:
+    """Parse a preset name or a TOML file: (data, source for messages, scenario name).
+
+    A file's ``[controller] kind = "path/file.py:Class"`` is resolved against the file's folder.
+    """
+    preset = isinstance(spec, str) and spec in PRESETS
+    if preset:
         text = resources.files("smigc").joinpath(f"scenarios/{spec}.toml").read_text()
         source, name = f"preset {spec!r}", spec
     else:
@@ -439,9 +443,19 @@ def read_toml(spec: str | Path) -> tuple[dict, str, str]:
         text = path.read_text()
         source, name = str(path), path.stem
     try:
-        return tomllib.loads(text), source, name
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source}: invalid TOML: {exc}") from None
+    if not preset:
+        _law_file_beside(data, Path(spec).parent)
+    return data, source, name
+
+
+def _law_file_beside(data: dict, folder: Path) -> None:
+    """A ``[controller] kind = "path/file.py:Class"`` read from a file is relative to that file's folder."""
+    controller = data.get("controller")
+    if isinstance(controller, dict) and isinstance(controller.get("kind"), str):
+        controller["kind"] = resolve_law_spec(controller["kind"], folder)
 
 
 def load_scenario(spec: str | Path = "paper") -> Scenario:

@@ -9,6 +9,7 @@ import functools
 import hashlib
 import importlib
 import importlib.util
+import os
 import sys
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -73,11 +74,50 @@ def _load_file(path: Path, spec: str):
     return module
 
 
+def _is_file(where: str) -> bool:
+    """Whether the part before ``:Class`` names a file (``x.py``, ``dir/x``) rather than a module."""
+    return where.endswith(".py") or "/" in where or "\\" in where
+
+
+def resolve_law_spec(spec: str, folder: str | Path) -> str:
+    """``spec`` with a relative ``path/file.py`` made absolute from ``folder`` (a scenario file's folder).
+
+    A scenario file names its law's file relative to itself, so that the file and its law travel
+    together; built-in names, installed names, ``module:Class`` and absolute or ``~`` paths are
+    returned as they are.
+    """
+    if not isinstance(spec, str):
+        return spec
+    where, sep, attr = spec.strip().rpartition(":")
+    if not sep or not where or not _is_file(where):
+        return spec
+    path = Path(where).expanduser()
+    if path.is_absolute():
+        return spec
+    return f"{os.path.normpath(Path(folder).absolute() / path)}:{attr}"
+
+
+def law_code(spec: str) -> str | None:
+    """The code that naming ``spec`` imports and runs, for telling the user before it runs.
+
+    ``"file /abs/path/law.py"`` or ``"module 'pkg.laws'"``; None for a built-in or installed
+    law's name (code already installed).
+    """
+    if not isinstance(spec, str):
+        return None
+    where, sep, _ = spec.strip().rpartition(":")
+    if not sep or not where:
+        return None
+    if _is_file(where):
+        return f"file {Path(where).expanduser().absolute()}"
+    return f"module '{where}'"
+
+
 def _load_target(target: str, spec: str) -> type[Law]:
     where, sep, attr = target.rpartition(":")
     if not sep or not where or not attr:
         raise LawError(f"law '{spec}': expected a name, 'module:Class' or 'path/to/file.py:Class'")
-    if where.endswith(".py") or "/" in where or "\\" in where:
+    if _is_file(where):
         module = _load_file(Path(where).expanduser(), spec)
     else:
         try:
