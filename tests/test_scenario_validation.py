@@ -17,7 +17,7 @@ from smigc.scenario import PRESETS, Scenario, scenario_from_dict
 BAD_FILES = {
     "typo_key": ("[chaser]\nsped_mps = 100.0\n", ["chaser.sped_mps", "unknown key"]),
     "typo_section": ("[chaserr]\nspeed_mps = 100.0\n", ["chaserr"]),
-    "negative_speed": ("[chaser]\nspeed_mps = -100.0\n", ["chaser.speed_mps", "greater than 0"]),
+    "negative_speed": ("[chaser]\nspeed_mps = -100.0\n", ["chaser.speed_mps", "must be > 0; got -100"]),
     "zero_target_speed": ("[target]\nspeed_mps = 0.0\n", ["target.speed_mps"]),
     "unknown_controller": ('[controller]\nkind = "pid"\n', ["controller.kind", "smigc"]),
     "zero_step": ("[simulation]\nstep_s = 0.0\n", ["simulation.step_s"]),

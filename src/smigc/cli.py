@@ -288,7 +288,10 @@ def _cmd_montecarlo(args) -> int:
         laws = ("ppg-di", "smigc")
     else:
         laws = (args.controller or base.controller.kind,)
-    _prepare([base.law(spec) for spec in laws], base, lanes=True)
+    flown = [base.law(spec) for spec in laws]
+    if len({law.name for law in flown}) != len(flown):
+        raise ValueError(f"--controllers: two of {', '.join(laws)} are the same law")
+    _prepare(flown, base, lanes=True)
     settle_heap()
     campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
@@ -366,7 +369,10 @@ def _cmd_replay(args) -> int:
     campaign = mc.Campaign.from_json(data)
     law = args.controller or campaign.controllers[0]
     if law not in campaign.controllers:
-        raise ValueError(f"--controller {law}: the campaign flew {', '.join(campaign.controllers)}")
+        by_name = {campaign.law_name(spec): spec for spec in campaign.controllers}  # results name laws so
+        if law not in by_name:
+            raise ValueError(f"--controller {law}: the campaign flew {', '.join(by_name)}")
+        law = by_name[law]
     values, scenario = campaign.member(args.engagement, law)
     if not isinstance(scenario, Scenario):
         raise ValueError(f"engagement {args.engagement} has no valid scenario: {scenario}")
@@ -391,7 +397,7 @@ def _cmd_laws(args) -> int:
         for index, name, unit, text in describe():
             print(f"  {index:2d}  {name:<28} {unit:<12} {text}")
         return 0
-    specs = list(known_laws()) + [s for s in args.laws if s not in known_laws()]
+    specs = list(dict.fromkeys(args.laws)) or list(known_laws())  # the laws asked for, else every law found
     rows = []
     for spec in specs:
         cls = law_class(spec)
@@ -523,7 +529,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_replay)
 
     p = sub.add_parser("laws", help="list every law smigc finds, with its parameters, defaults and units")
-    p.add_argument("laws", nargs="*", metavar="LAW", help="also describe these laws (module:Class or file.py:Class)")
+    p.add_argument(
+        "laws", nargs="*", metavar="LAW", help="describe only these laws (names, module:Class or file.py:Class)"
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--observation", action="store_true", help="list the observation vector a law reads instead")
     p.set_defaults(func=_cmd_laws)

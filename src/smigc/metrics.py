@@ -126,3 +126,53 @@ def metrics_from_accumulators(M: np.ndarray, dt: float, chatter_start_s: float) 
         "stop_time_s": float(M[E.M_STOP_TIME]),
         "los_error_at_stop_deg": float(M[E.M_STOP_LOS]) * r2d,
     }
+
+
+AIRFRAME_LOAD_FACTOR_G = 9.0
+"""The F-16's structural load-factor limit, g."""
+AIRFRAME_ALPHA_DEG = 25.0
+"""The F-16 flight control system's angle-of-attack limit, deg."""
+AIRFRAME_EXCURSION_S = 0.5
+"""How long a limit may be passed without a warning, s (a moment: one overshoot of a step)."""
+_AIRFRAME_LIMITS = (
+    ("load_factor_g", "load factor", AIRFRAME_LOAD_FACTOR_G, "g"),
+    ("alpha_deg", "alpha", AIRFRAME_ALPHA_DEG, "deg"),
+)
+
+
+def _longest_run(mask: np.ndarray) -> tuple[int, int]:
+    """(first index, length) of the longest run of True in ``mask`` ((0, 0) when there is none)."""
+    if not mask.any():
+        return 0, 0
+    edges = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    i = int(np.argmax(ends - starts))
+    return int(starts[i]), int(ends[i] - starts[i])
+
+
+def airframe_warnings(channels: dict[str, np.ndarray], step_s: float) -> list[str]:
+    """Warnings for a flight beyond the F-16's airframe, whichever law flew it (one line each).
+
+    The model flies any load factor and, to the tables' edge, any angle of attack; the aircraft
+    is limited to :data:`AIRFRAME_LOAD_FACTOR_G` and :data:`AIRFRAME_ALPHA_DEG`. A flight whose
+    history stays above either for longer than :data:`AIRFRAME_EXCURSION_S` without a break
+    gets a warning naming the limit, how long and from when, and the peak. Needs the history
+    (``load_factor_g``, ``alpha_deg``, ``time_s``): a run without one gets none.
+    """
+    time_s = channels.get("time_s")
+    out = []
+    for column, label, limit, unit in _AIRFRAME_LIMITS:
+        values = channels.get(column)
+        if time_s is None or values is None or len(values) == 0:
+            continue
+        start, length = _longest_run(np.asarray(values) > limit)
+        held_s = length * step_s
+        if held_s <= AIRFRAME_EXCURSION_S + 1e-9:
+            continue
+        peak = float(np.max(values[start : start + length]))
+        out.append(
+            f"beyond the F-16's airframe: {label} above {limit:g} {unit} for {held_s:.2f} s from "
+            f"t = {float(time_s[start]):.2f} s (peak {peak:.3g} {unit}); the model flies it, the aircraft "
+            f"is limited to {AIRFRAME_LOAD_FACTOR_G:g} g and {AIRFRAME_ALPHA_DEG:g} deg alpha"
+        )
+    return out

@@ -88,6 +88,12 @@ class Campaign:
     def chunk_bounds(self, c: int) -> tuple[int, int]:
         return c * self.chunk_size, min((c + 1) * self.chunk_size, self.n)
 
+    def law_name(self, spec: str) -> str:
+        """The name the results give the law flown as ``spec``: its ``name``, as ``compare`` does."""
+        from smigc.laws.registry import law_class
+
+        return law_class(spec).name
+
     def member(self, index: int, controller: str | None = None) -> tuple[dict, Scenario | str]:
         """Sampled values and scenario of engagement ``index`` (flown by ``controller``)."""
         if not 0 <= index < self.n:
@@ -237,7 +243,7 @@ def _chunk_frame(campaign, lo, hi, law, rows, flown):
     records: dict[str, list] = {
         "engagement": list(range(lo, hi)),
         "seed": [engagement_seed(campaign.seed, i) for i in range(lo, hi)],
-        "controller": [law] * n,
+        "controller": [campaign.law_name(law)] * n,
     }
     for d in campaign.dispersions:
         records[d.path] = [values[d.path] for values, _ in rows]
@@ -275,6 +281,31 @@ def _chunk_frame(campaign, lo, hi, law, rows, flown):
     return pd.DataFrame(records)
 
 
+_NOT_IDENTITY = ("chunk_size", "smigc_version")
+
+
+def what_differs(old: dict, new: dict, most: int = 3) -> str:
+    """The settings two campaigns' ``to_json`` differ in, as ``path was X, now Y`` (the first ``most``)."""
+    from smigc.messages import show_value
+
+    found: list[str] = []
+
+    def walk(a, b, path: str) -> None:
+        if isinstance(a, dict) and isinstance(b, dict):
+            for key in [*a, *(k for k in b if k not in a)]:
+                if not path and key in _NOT_IDENTITY:
+                    continue
+                walk(a.get(key, "(not set)"), b.get(key, "(not set)"), f"{path}.{key}" if path else str(key))
+        elif a != b:
+            found.append(f"{path} was {show_value(a)}, now {show_value(b)}")
+
+    walk(old, new, "")
+    if not found:
+        return "the scenario, dispersions, n, seed or laws differ"
+    more = f" (and {len(found) - most} more)" if len(found) > most else ""
+    return "; ".join(found[:most]) + more
+
+
 def prepare(campaign: Campaign, out: Path, *, resume: bool) -> set[int]:
     """Create (or check, on resume) the campaign folder; returns the chunks already done."""
     chunks = out / CHUNK_DIR
@@ -287,7 +318,9 @@ def prepare(campaign: Campaign, out: Path, *, resume: bool) -> set[int]:
         except (KeyError, ValueError):
             raise ValueError(f"--resume: {out} holds a different kind of run") from None
         if old.identity() != campaign.identity():
-            raise ValueError(f"--resume: {out} holds a different campaign (scenario, dispersions, n, seed or laws)")
+            raise ValueError(
+                f"--resume: {out} holds a different campaign: {what_differs(old.to_json(), campaign.to_json())}"
+            )
         if old.chunk_size != campaign.chunk_size:
             raise ValueError(f"--resume: chunk size must stay {old.chunk_size} (was changed to {campaign.chunk_size})")
     elif meta.exists() or (chunks.exists() and any(chunks.iterdir())):
@@ -629,7 +662,7 @@ def summarize_by_intensity(campaign: Campaign, frame) -> dict | None:
     present = set(labels)
     order = [k for k in INTENSITY_ORDER if k in present] + sorted(present - set(INTENSITY_ORDER))
     out = {}
-    for law in campaign.controllers:
+    for law in map(campaign.law_name, campaign.controllers):
         mine = frame["controller"] == law
         out[law] = {k: summarize(frame[mine & (labels == k)]) for k in order}
     return out
@@ -659,7 +692,9 @@ def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None
         "dispersions": {d.path: d.to_dict() for d in campaign.dispersions},
         "wall_time_s": wall_time_s,
         "smigc_version": __version__,
-        "by_controller": {law: summarize(frame[frame["controller"] == law]) for law in campaign.controllers},
+        "by_controller": {
+            law: summarize(frame[frame["controller"] == law]) for law in map(campaign.law_name, campaign.controllers)
+        },
     }
     by_intensity = summarize_by_intensity(campaign, frame)
     if by_intensity is not None:

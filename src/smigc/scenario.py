@@ -21,6 +21,7 @@ from smigc.config_base import Finite, NonNegative, Positive, _Strict
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
 from smigc.laws.registry import canonical_name, known_laws, law_class, resolve_law_spec
+from smigc.messages import error_text, merge_union_errors
 
 PRESETS = ("paper", "paper-dispersed")
 MAX_STEPS = 2_000_000
@@ -300,8 +301,10 @@ class Scenario(_Strict):
             if name == kind_cls.name:
                 continue
             if name not in known_laws():
+                near = difflib.get_close_matches(name.lower(), [kind_cls.name, *known_laws()], n=1, cutoff=0.6)
+                hint = f" (did you mean [controller.{near[0]}]?)" if near else ""
                 raise LawError(
-                    f"controller.{name}: no such law (known: {', '.join(known_laws())}; a law of your own "
+                    f"controller.{name}: no such law{hint} (known: {', '.join(known_laws())}; a law of your own "
                     "gets its table under its `name`)"
                 )
             law_class(name)(table)
@@ -391,9 +394,13 @@ def scenario_warnings(scenario: Scenario) -> list[str]:
     return []
 
 
+_UNION_TAKES = {("gust", "direction"): "'u', 'v', 'w' or a body-axes vector [x, y, z]"}
+"""What a field that takes two kinds of value takes, in words (others are described from their kinds)."""
+
+
 def _format_validation_error(exc: ValidationError, source: str) -> str:
     parts = []
-    for err in exc.errors():
+    for err in merge_union_errors(exc.errors(), _UNION_TAKES):
         loc = ".".join(str(p) for p in err["loc"]) or "scenario"
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
@@ -402,8 +409,8 @@ def _format_validation_error(exc: ValidationError, source: str) -> str:
             msg = f"expected {_TYPE_NAMES[err['type']]}, got the text {err['input']!r} (write it without quotes)"
         elif err["type"] in _TYPE_NAMES:
             msg = f"expected {_TYPE_NAMES[err['type']]}, got {err.get('input')!r}"
-        elif msg.startswith("Value error, "):
-            msg = msg[len("Value error, ") :]
+        elif err["type"] != "union_merged":
+            msg = error_text(err)
         head = msg.split(":", 1)[0]
         if not err["loc"] and "." in head and " " not in head:
             parts.append(msg)  # a whole-scenario rule that names its own field

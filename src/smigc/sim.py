@@ -22,7 +22,7 @@ from smigc.f16.tables import packed_tables
 from smigc.f16.trim import trim_level
 from smigc.laws.interface import Law, LawError
 from smigc.laws.smigc import MIN_COS_LOS
-from smigc.metrics import metrics_from_accumulators
+from smigc.metrics import airframe_warnings, metrics_from_accumulators
 from smigc.result import CHANNEL_UNITS, Result, channels_from_history, status_from_code
 from smigc.scenario import Scenario, load_scenario
 from smigc.targets import MANEUVER_KINDS
@@ -280,13 +280,14 @@ def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_ti
     rows = int(M[E.M_ROWS])
     dt = scenario.simulation.step_s
     stop_time = None if code == E.STATUS_COMPLETED else float(M[E.M_STOP_TIME])
+    channels = channels_from_history(hist[:rows], law) if hist is not None else {}
     return Result(
         status=status,
         message=stop_message(status, stop_time, law, code),
         controller=law.name,
         tuning_parameters=law.tuning_parameters,
         metrics=metrics_from_accumulators(M, dt, LATE_WINDOW_START_S),
-        channels=channels_from_history(hist[:rows], law) if hist is not None else {},
+        channels=channels,
         scenario=scenario,
         wall_time_s=wall_time_s,
         version=__version__,
@@ -294,7 +295,7 @@ def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_ti
             "step_s": dt,
             "rows": rows,
             "trim_throttle": packed.trim_throttle,
-            "warnings": list(warnings),
+            "warnings": [*warnings, *airframe_warnings(channels, dt)],
             "law_parameters": law.params.model_dump(mode="json"),
             **({"law_stop_code": code} if code >= st.LAW_CUSTOM else {}),
         },

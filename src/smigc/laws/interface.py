@@ -29,6 +29,7 @@ flies every law and a new law compiles only its own step.
 
 from __future__ import annotations
 
+import difflib
 import inspect
 import typing
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from smigc import status as st
 from smigc.laws.numba_cache import enable_module_keyed_cache
+from smigc.messages import error_text, merge_union_errors
 
 DIAG_SIZE = 8
 """Most diagnostic channels a law may report."""
@@ -112,7 +114,7 @@ class Law:
         try:
             self._params = cls.Params(**data)
         except ValidationError as exc:
-            raise LawError(format_params_error(exc, f"controller.{cls.name}")) from None
+            raise LawError(format_params_error(exc, f"controller.{cls.name}", cls.Params)) from None
 
     def __setattr__(self, name: str, value: Any) -> None:
         if name == "_params" and "_params" not in self.__dict__:
@@ -276,9 +278,12 @@ def first_line(exc: BaseException) -> str:
     return type(exc).__name__
 
 
-def format_params_error(exc: ValidationError, prefix: str) -> str:
-    """One line naming the first invalid parameter as ``prefix.field``."""
-    err = exc.errors()[0]
+def format_params_error(exc: ValidationError, prefix: str, params: type[BaseModel] | None = None) -> str:
+    """One line naming the first invalid parameter as ``prefix.field``, and the value given.
+
+    An unknown parameter lists ``params``' fields (the law's parameters) and the nearest one.
+    """
+    err = merge_union_errors(exc.errors())[0]
     parts = list(err["loc"])
     element = parts and isinstance(parts[-1], int)
     if element and err["type"] == "missing":
@@ -286,11 +291,22 @@ def format_params_error(exc: ValidationError, prefix: str) -> str:
     loc = ".".join(str(p) for p in parts)
     where = f"{prefix}.{loc}" if loc else prefix
     if err["type"] == "extra_forbidden":
-        return f"{where}: unknown parameter"
+        return f"{where}: {unknown_parameter_message(params, str(parts[-1]) if parts else '', prefix)}"
     if element and err["type"] == "missing":
         return f"{where}: too few values (expected {_tuple_len(err)} values)"
-    msg = err["msg"]
-    return f"{where}: {msg[len('Value error, ') :] if msg.startswith('Value error, ') else msg}"
+    return f"{where}: {err['msg'] if err['type'] == 'union_merged' else error_text(err)}"
+
+
+def unknown_parameter_message(params: type[BaseModel] | None, key: str, prefix: str) -> str:
+    """Why ``key`` is not a parameter: the law's parameters (``[prefix]``) and the nearest one."""
+    if params is None:
+        return "unknown parameter"
+    names = list(params.model_fields)
+    if not names:
+        return f"unknown parameter; [{prefix}] takes no parameters"
+    msg = f"unknown parameter; parameters of [{prefix}]: {', '.join(names)}"
+    near = difflib.get_close_matches(key, names, n=1, cutoff=0.5)
+    return msg + (f" (did you mean `{near[0]}`?)" if near else "")
 
 
 def _tuple_len(err: dict) -> str:

@@ -4,6 +4,7 @@ and installed packages' laws through the entry-point group ``smigc.laws``.
 
 from __future__ import annotations
 
+import ast
 import difflib
 import functools
 import hashlib
@@ -155,10 +156,44 @@ def law_class(spec: str | type[Law] | Law) -> type[Law]:
         return _load_target(name, spec)
     laws = dict(_known())
     if name not in laws:
-        close = difflib.get_close_matches(name, list(laws), n=1)
-        hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise LawError(f"unknown law '{spec}'{hint}; known: {', '.join(laws)}")
+        raise LawError(_unknown_law_message(spec, list(laws)))
     return _load_target(laws[name], spec)
+
+
+def _unknown_law_message(spec: str, known: list[str]) -> str:
+    """Why ``spec`` (without ``:``) names no law: a file or module without its class, or a misspelt name."""
+    if _is_file(spec):
+        path = Path(spec).expanduser()
+        if not path.is_file():
+            return f"law '{spec}': no such file {path} (a law in a file is named 'path/to/file.py:Class')"
+        classes = _law_classes_in(path)
+        found = f"; classes in {path.name}: {', '.join(classes)}" if classes else ""
+        near = f" (did you mean '{spec}:{classes[0]}'?)" if len(classes) == 1 else ""
+        return f"law '{spec}': name the class too, 'path/to/file.py:Class'{found}{near}"
+    if "." in spec and all(part.isidentifier() for part in spec.split(".")):
+        return f"unknown law '{spec}'; a law in a module is named 'module:Class' (e.g. '{spec}:MyLaw'); known: " + (
+            ", ".join(known)
+        )
+    lower = {name.lower(): name for name in known}
+    close = [lower[spec.lower()]] if spec.lower() in lower else difflib.get_close_matches(spec.lower(), known, n=1)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return f"unknown law '{spec}'{hint}; known: {', '.join(known)}"
+
+
+def _law_classes_in(path: Path) -> list[str]:
+    """The classes a law file defines that look like laws (read, not run: a suggestion runs no code)."""
+    try:
+        tree = ast.parse(path.read_text(), filename=str(path))
+    except (OSError, SyntaxError, UnicodeDecodeError, ValueError):
+        return []
+    classes = [node for node in tree.body if isinstance(node, ast.ClassDef)]
+    laws = [
+        c.name
+        for c in classes
+        if any("Law" in ast.unparse(b) and "Params" not in ast.unparse(b) for b in c.bases)
+        or any(isinstance(n, ast.Assign) and any(getattr(t, "id", "") == "step" for t in n.targets) for n in c.body)
+    ]
+    return laws or [c.name for c in classes if not c.name.endswith("Params")]
 
 
 def make_law(spec: str | type[Law] | Law, params: dict | None = None) -> Law:
