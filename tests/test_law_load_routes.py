@@ -4,7 +4,8 @@ numba's on-disk cache is keyed by the source file, but an entry holds the name o
 the step was compiled in; both routes once shared one entry, and whichever came second failed
 with "No module named ...". Each order runs in fresh processes (the cache is on disk) against
 a copy of the example law in its own folder, so its cache starts empty; the copy's step calls
-a cached helper of its own, whose entry must not be shared either.
+a cached helper of its own, whose entry must not be shared either; in one case the step is
+compiled for its signature when the file is imported.
 """
 
 from __future__ import annotations
@@ -44,12 +45,22 @@ def _by_import(folder: Path) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, cwd=folder, capture_output=True, text=True, timeout=600)
 
 
-@pytest.mark.parametrize("order", [("path", "import"), ("import", "path")])
-def test_a_law_file_loads_by_path_and_by_import_in_either_order(tmp_path, order):
+EAGER = ("@njit(cache=True)\ndef lead_pursuit_step", "@njit(LAW_SIGNATURE, cache=True)\ndef lead_pursuit_step")
+"""The step compiled when the file is imported, for the signature (numba then refuses to compile more)."""
+
+
+@pytest.mark.parametrize(
+    ("order", "eager"), [(("path", "import"), False), (("import", "path"), False), (("path", "import"), True)]
+)
+def test_a_law_file_loads_by_path_and_by_import_in_either_order(tmp_path, order, eager):
     source = EXAMPLE.read_text()
-    assert LAST_LINE in source
+    assert LAST_LINE in source and EAGER[0] in source
     source = source.replace(LAST_LINE, LAST_LINE.replace("return ", "return own_helper(").rstrip() + ")\n")
-    (tmp_path / "lead_pursuit.py").write_text(source + OWN_HELPER)
+    if eager:  # the helper must exist before the step compiles
+        source = "from smigc.laws import LAW_SIGNATURE\n" + source.replace(EAGER[0], OWN_HELPER + "\n\n" + EAGER[1])
+    else:
+        source += OWN_HELPER
+    (tmp_path / "lead_pursuit.py").write_text(source)
     (tmp_path / "short.toml").write_text(SHORT_TOML)
     routes = {"path": _by_path, "import": _by_import}
     for route in order:

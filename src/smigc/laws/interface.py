@@ -177,7 +177,8 @@ class Law:
             fn = njit(fn)
             enable_module_keyed_cache(fn)
         try:
-            fn.compile(LAW_SIGNATURE)
+            if tuple(LAW_SIGNATURE.args) not in fn.overloads:  # (@njit(LAW_SIGNATURE) compiled it, then froze)
+                fn.compile(LAW_SIGNATURE)
         except Exception as exc:  # numba raises many kinds; all mean "does not compile"
             raise LawError(f"law '{cls.name}': its step does not compile: {first_line(exc)}") from None
         cls._compiled = fn

@@ -11,10 +11,13 @@ the module's name to the key gives each way of loading its own entry.
 from __future__ import annotations
 
 import contextlib
+import threading
 from collections.abc import Iterator
 
 from numba.core import dispatcher as _dispatcher
 from numba.core.caching import FunctionCache
+
+_SWAPPING = threading.RLock()
 
 
 class ModuleKeyedCache(FunctionCache):
@@ -37,15 +40,16 @@ def module_keyed_caching(module_name: str) -> Iterator[None]:
     (``@njit(signature, cache=True)``) get their own entries too; other modules' functions
     keep numba's plain cache.
     """
-    plain = _dispatcher.FunctionCache
+    with _SWAPPING:  # two threads loading law files at once must restore numba's own cache in order
+        plain = _dispatcher.FunctionCache
 
-    def cache_for(py_func):
-        if getattr(py_func, "__module__", None) == module_name:
-            return ModuleKeyedCache(py_func)
-        return plain(py_func)
+        def cache_for(py_func):
+            if getattr(py_func, "__module__", None) == module_name:
+                return ModuleKeyedCache(py_func)
+            return plain(py_func)
 
-    _dispatcher.FunctionCache = cache_for
-    try:
-        yield
-    finally:
-        _dispatcher.FunctionCache = plain
+        _dispatcher.FunctionCache = cache_for
+        try:
+            yield
+        finally:
+            _dispatcher.FunctionCache = plain
