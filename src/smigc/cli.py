@@ -53,7 +53,10 @@ def _cmd_trim(args) -> int:
 
 
 def _default_out(scenario, suffix: str) -> Path:
-    return Path("out") / f"{scenario.name}-{suffix}"
+    """``out/<scenario name>-<suffix>``, both made safe as one folder name (never outside ``out/``)."""
+    from smigc.outputs.rundir import safe_folder_name
+
+    return Path("out") / safe_folder_name(f"{safe_folder_name(scenario.name)}-{safe_folder_name(suffix)}")
 
 
 def _write_run(result, out: Path) -> None:
@@ -210,6 +213,7 @@ def _cmd_compare(args) -> int:
     import json
 
     from smigc.outputs.plots import write_figures
+    from smigc.outputs.rundir import safe_folder_name
     from smigc.result import _jsonable
     from smigc.scenario import load_scenario
     from smigc.sim import pack, simulate
@@ -219,6 +223,10 @@ def _cmd_compare(args) -> int:
     laws = [scenario.law(spec) for spec in specs]
     if len({law.name for law in laws}) != len(laws):
         raise ValueError(f"--controllers: two of {', '.join(specs)} are the same law")
+    if len({safe_folder_name(law.name) for law in laws}) != len(laws):
+        raise ValueError(
+            f"--controllers: two of {', '.join(specs)} would write one folder (names alike but for symbols)"
+        )
     for law in laws:
         pack(scenario, law)
     out = Path(args.out) if args.out else _default_out(scenario, "compare")
@@ -229,7 +237,7 @@ def _cmd_compare(args) -> int:
     lines = []
     for law in laws:
         result = simulate(scenario, law, progress=_progress())
-        sub = out / law.name
+        sub = out / safe_folder_name(law.name)
         sub.mkdir(parents=True, exist_ok=True)
         result.write_csv(sub / "history.csv")
         result.write_summary(sub / "summary.json")
@@ -280,7 +288,10 @@ def _cmd_montecarlo(args) -> int:
         laws = ("ppg-di", "smigc")
     else:
         laws = (args.controller or base.controller.kind,)
-    _prepare([base.law(spec) for spec in laws], base, batch=True)
+    flown = [base.law(spec) for spec in laws]
+    if len({law.name for law in flown}) != len(flown):
+        raise ValueError(f"--controllers: two of {', '.join(laws)} are the same law")
+    _prepare(flown, base, batch=True)
     settle_heap()
     campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
@@ -330,7 +341,21 @@ def _cmd_montecarlo(args) -> int:
     return 0
 
 
+def _announce_law_code(campaign_json: dict, meta: Path) -> None:
+    """Say which law code a campaign file names before reading it imports (and runs) that code."""
+    from smigc.laws.registry import law_code
+
+    base = campaign_json.get("base") if isinstance(campaign_json, dict) else None
+    controller = base.get("controller") if isinstance(base, dict) else None
+    specs = [controller.get("kind")] if isinstance(controller, dict) else []
+    laws = campaign_json.get("controllers") if isinstance(campaign_json, dict) else None
+    specs += laws if isinstance(laws, list) else []
+    for code in dict.fromkeys(filter(None, map(law_code, specs))):
+        print(f"smigc: {meta} names the law in {code}: loading it runs its code", file=sys.stderr)
+
+
 def _cmd_replay(args) -> int:
+    from smigc.outputs.rundir import safe_folder_name
     from smigc.scenario import Scenario
     from smigc.sim import simulate
     from smigc.studies import montecarlo as mc
@@ -339,10 +364,15 @@ def _cmd_replay(args) -> int:
     meta = src / mc.CAMPAIGN_FILE
     if not meta.is_file():
         raise ValueError(f"{src}: not a campaign folder ({mc.CAMPAIGN_FILE} missing)")
-    campaign = mc.Campaign.from_json(json.loads(meta.read_text()))
+    data = json.loads(meta.read_text())
+    _announce_law_code(data, meta)
+    campaign = mc.Campaign.from_json(data)
     law = args.controller or campaign.controllers[0]
     if law not in campaign.controllers:
-        raise ValueError(f"--controller {law}: the campaign flew {', '.join(campaign.controllers)}")
+        by_name = {campaign.law_name(spec): spec for spec in campaign.controllers}  # results name laws so
+        if law not in by_name:
+            raise ValueError(f"--controller {law}: the campaign flew {', '.join(by_name)}")
+        law = by_name[law]
     values, scenario = campaign.member(args.engagement, law)
     if not isinstance(scenario, Scenario):
         raise ValueError(f"engagement {args.engagement} has no valid scenario: {scenario}")
@@ -351,7 +381,7 @@ def _cmd_replay(args) -> int:
     result.seed = mc.engagement_seed(campaign.seed, args.engagement)
     result.extra["engagement"] = args.engagement
     result.extra["sampled"] = values
-    out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{scenario.law().name}"
+    out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{safe_folder_name(scenario.law().name)}"
     _write_run(result, out)
     _print_result(result, out)
     outputs_cli.write_requested(args, out)
@@ -367,7 +397,7 @@ def _cmd_laws(args) -> int:
         for index, name, unit, text in describe():
             print(f"  {index:2d}  {name:<28} {unit:<12} {text}")
         return 0
-    specs = list(known_laws()) + [s for s in args.laws if s not in known_laws()]
+    specs = list(dict.fromkeys(args.laws)) or list(known_laws())  # the laws asked for, else every law found
     rows = []
     for spec in specs:
         cls = law_class(spec)
@@ -500,7 +530,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_replay)
 
     p = sub.add_parser("laws", help="list every law smigc finds, with its parameters, defaults and units")
-    p.add_argument("laws", nargs="*", metavar="LAW", help="also describe these laws (module:Class or file.py:Class)")
+    p.add_argument(
+        "laws", nargs="*", metavar="LAW", help="describe only these laws (names, module:Class or file.py:Class)"
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--observation", action="store_true", help="list the observation vector a law reads instead")
     p.set_defaults(func=_cmd_laws)

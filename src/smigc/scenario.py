@@ -17,10 +17,10 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig, check_against_run
-from smigc.config_base import Finite, NonNegative, Positive, _Strict
+from smigc.config_base import Finite, NonNegative, Positive, _Strict, error_text, merge_union_errors
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
-from smigc.laws.registry import canonical_name, known_laws, law_class
+from smigc.laws.registry import canonical_name, known_laws, law_class, resolve_law_spec
 
 PRESETS = ("paper", "paper-dispersed")
 MAX_STEPS = 2_000_000
@@ -300,8 +300,10 @@ class Scenario(_Strict):
             if name == kind_cls.name:
                 continue
             if name not in known_laws():
+                near = difflib.get_close_matches(name.lower(), [kind_cls.name, *known_laws()], n=1, cutoff=0.6)
+                hint = f" (did you mean [controller.{near[0]}]?)" if near else ""
                 raise LawError(
-                    f"controller.{name}: no such law (known: {', '.join(known_laws())}; a law of your own "
+                    f"controller.{name}: no such law{hint} (known: {', '.join(known_laws())}; a law of your own "
                     "gets its table under its `name`)"
                 )
             law_class(name)(table)
@@ -391,9 +393,13 @@ def scenario_warnings(scenario: Scenario) -> list[str]:
     return []
 
 
+_UNION_TAKES = {("gust", "direction"): "'u', 'v', 'w' or a body-axes vector [x, y, z]"}
+"""What a field that takes two kinds of value takes, in words (others are described from their kinds)."""
+
+
 def _format_validation_error(exc: ValidationError, source: str) -> str:
     parts = []
-    for err in exc.errors():
+    for err in merge_union_errors(exc.errors(), _UNION_TAKES):
         loc = ".".join(str(p) for p in err["loc"]) or "scenario"
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
@@ -402,8 +408,8 @@ def _format_validation_error(exc: ValidationError, source: str) -> str:
             msg = f"expected {_TYPE_NAMES[err['type']]}, got the text {err['input']!r} (write it without quotes)"
         elif err["type"] in _TYPE_NAMES:
             msg = f"expected {_TYPE_NAMES[err['type']]}, got {err.get('input')!r}"
-        elif msg.startswith("Value error, "):
-            msg = msg[len("Value error, ") :]
+        elif err["type"] != "union_merged":
+            msg = error_text(err)
         head = msg.split(":", 1)[0]
         if not err["loc"] and "." in head and " " not in head:
             parts.append(msg)  # a whole-scenario rule that names its own field
@@ -428,8 +434,12 @@ def scenario_from_dict(data: dict, *, source: str = "scenario", name: str | None
 
 
 def read_toml(spec: str | Path) -> tuple[dict, str, str]:
-    """Parse a preset name or a TOML file: (data, source for messages, scenario name)."""
-    if isinstance(spec, str) and spec in PRESETS:
+    """Parse a preset name or a TOML file: (data, source for messages, scenario name).
+
+    A file's ``[controller] kind = "path/file.py:Class"`` is resolved against the file's folder.
+    """
+    preset = isinstance(spec, str) and spec in PRESETS
+    if preset:
         text = resources.files("smigc").joinpath(f"scenarios/{spec}.toml").read_text()
         source, name = f"preset {spec!r}", spec
     else:
@@ -439,9 +449,19 @@ def read_toml(spec: str | Path) -> tuple[dict, str, str]:
         text = path.read_text()
         source, name = str(path), path.stem
     try:
-        return tomllib.loads(text), source, name
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source}: invalid TOML: {exc}") from None
+    if not preset:
+        _law_file_beside(data, Path(spec).parent)
+    return data, source, name
+
+
+def _law_file_beside(data: dict, folder: Path) -> None:
+    """A ``[controller] kind = "path/file.py:Class"`` read from a file is relative to that file's folder."""
+    controller = data.get("controller")
+    if isinstance(controller, dict) and isinstance(controller.get("kind"), str):
+        controller["kind"] = resolve_law_spec(controller["kind"], folder)
 
 
 def load_scenario(spec: str | Path = "paper") -> Scenario:
