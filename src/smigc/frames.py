@@ -46,9 +46,8 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     ca, sa, cb, sb, cf, sf, ct, st
         Cosines and sines of alpha, beta, phi and theta (the model has them already).
 
-    The three angles are :func:`smigc.f16.kernels.atan2`'s (plain arithmetic, within an ulp
-    of libm's), so that the lane-block engine evaluates this for eight states at once with
-    the bits of the scalar code.
+    The three angles are :func:`smigc.f16.numerics.atan2`'s (plain arithmetic, within an ulp
+    of libm's).
     """
     v_n = xd[9]
     v_e = xd[10]

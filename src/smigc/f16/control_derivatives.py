@@ -99,7 +99,7 @@ def moment_control_jacobian_values(alpha, beta, el, xcg, T, qbar):
     """The five entries of B_f that are not zero by structure (row-major 0, 2, 4, 6, 8:
     dpdot/daileron, dpdot/drudder, dqdot/delevator, drdot/daileron, drdot/drudder) at angles
     ``alpha``, ``beta`` (rad), elevator ``el`` (deg) and dynamic pressure ``qbar``; a pure
-    function, so that the lane-block engine evaluates it for eight states at once."""
+    function."""
     a = alpha * RTOD
     b = beta * RTOD
     ka, ta = table_cell(a, ALPHA0_DEG, DALPHA_DEG, N_ALPHA)

@@ -140,8 +140,7 @@ def shifted_density_factor(sigma0, alt0, alt):
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def shifted_density_series(sigma0, alt0, alt):
     """(:func:`shifted_density_factor` by its series, whether the series is out of its range):
-    branch-free, so that the lane-block engine can evaluate it in every lane at once and
-    redo the few lanes out of range with :func:`shifted_density_factor`."""
+    branch-free."""
     tfac0 = 1.0 - 0.703e-5 * alt0
     e = (0.703e-5 * (alt0 - alt)) / tfac0
     p = 4.14
@@ -351,8 +350,7 @@ def state_trig(x):
     """The state's transcendental functions the plant needs: (cos beta, sin beta, cos alpha,
     sin alpha, sin theta, cos theta, sin phi, cos phi, sin psi, cos psi, and the density factor
     rho/rho_0 at its altitude, :func:`density_factor`). The sines and cosines are
-    :func:`sincos`'s (:func:`state_trig_angles`), which the lane-block engine evaluates for
-    eight states at once."""
+    :func:`sincos`'s (:func:`state_trig_angles`)."""
     return state_trig_angles(x[1], x[2], x[3], x[4], x[5], density_factor(x[11]))
 
 
@@ -437,8 +435,7 @@ def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, ine
 def plant_derivative(x, terms, xcg, aero_scale, control_scale, mass_scale, inertia_scale):
     """:func:`plant_dynamics` returning the derivative as a 13-tuple instead of writing it:
     (derivative, the 14 values :func:`xdot_scaled` returns). ``x`` may be an array or a
-    tuple of the 13 states; the lane-block engine (:mod:`smigc.block`) evaluates it on
-    tuples loaded from its lanes, with the same arithmetic and so the same bits."""
+    tuple of the 13 states."""
     (cbta, sbta, calp, salp, qbar, mach, pdot, t, vt_a, p_a, q_a, r_a), looked_up, angles = terms
     sth, cth, sph, cph, spsi, cpsi = angles
     vt = x[0]

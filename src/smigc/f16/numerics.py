@@ -41,9 +41,8 @@ def sincos(x):
     """(sin x, cos x) in plain arithmetic: within 1 ulp (libm's are within 0.5; 3 % of the
     results differ from glibc's, by one ulp), for |x| up to 2^19 pi/2 (8e5 rad).
 
-    Written so that a loop over lanes vectorises (no call, no branch: the quadrant is a
-    select), and so that the lane-block engine computes its state's sines and cosines eight
-    at a time with the bits the scalar code gives (docs/throughput.md). The reduction is Cody
+    Written without a call or a branch (the quadrant is a select), for the lane-block engine
+    of 0.5, which vectorised it (docs/throughput.md). The reduction is Cody
     and Waite's, x = n pi/2 + y with y in two doubles (y0 + y1) from a 118-bit pi/2, then
     fdlibm's kernels on |y| <= pi/4 and the quadrant n mod 4 picks and signs them.
     """
@@ -111,9 +110,8 @@ def atan2(y, x):
     """atan2(y, x) in (-pi, pi] in plain arithmetic, for finite arguments: fdlibm's atan2
     (Sun Microsystems 1993) with its branches as selects, within 1 ulp of libm's.
 
-    Written, like :func:`sincos`, so that a loop over lanes vectorises (two divisions, no
-    call, no branch) and so that the lane-block engine computes the observation's wind-axis
-    angles eight at a time with the scalar code's bits. t = |y / x| is reduced to |t'| <=
+    Written, like :func:`sincos`, without a call or a branch (two divisions), for the
+    lane-block engine of 0.5. t = |y / x| is reduced to |t'| <=
     7/16 around 0, 1/2, 1, 3/2 or infinity (atan t = atan c + atan((t - c) / (1 + c t))), and
     the polynomial's result goes to the quadrant of (x, y) as fdlibm does, signed zeros
     included (atan2(+-0, -0) = +-pi, atan2(+-0, +0) = +-0). Not for infinities or NaN (the
@@ -179,7 +177,7 @@ def shifted_trig(s0, c0, a0, a):
 @njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
 def shifted_trig_series(s0, c0, a0, a):
     """(sin a, cos a by :func:`shifted_trig`'s series, whether |a - a0| is beyond its range):
-    the branch-free part, for the lane-block engine (see :func:`shifted_density_series`)."""
+    the branch-free part."""
     d = a - a0
     sd, cd = small_sincos(d)
     return s0 * cd + c0 * sd, c0 * cd - s0 * sd, abs(d) > SMALL_ANGLE_RAD

@@ -137,8 +137,7 @@ def observe_plant(x, throttle, surfaces, xcg, T, air, trig, scales, scales2, pai
     """The plant evaluation of an observation: the derivative (13-tuple) of the aircraft of
     ``scales`` at ``x``, the one of ``scales2`` when ``pair`` (else the first again) and the
     :data:`PLANT_SIZE` values :func:`observe_from_plant` needs. The table look-ups are made
-    once for both aircraft. A pure function of its arguments (tuples in, tuples out): the
-    lane-block engine evaluates it for eight states at once, with the same bits."""
+    once for both aircraft. A pure function of its arguments (tuples in, tuples out)."""
     terms = kernels.plant_terms_trig(x, throttle, surfaces[0], surfaces[1], surfaces[2], T, air, trig)
     d, aux = kernels.plant_derivative(x, terms, xcg, scales[0], scales[1], scales[2], scales[3])
     if pair:
@@ -159,8 +158,7 @@ def observe_state(x, d, d2, elevator, xcg, T, trig, plant, pair):
     rates, cosines and sines of :func:`smigc.frames.wind_axis_angles_trig` from ``d`` (12
     values), the wind-axis rates from ``d2`` when ``pair`` (else zeros, 3), the nominal
     lift-curve slope (1) and the five entries of B_f that are not zero (5), at the still-air
-    dynamic pressure. A pure function, like :func:`observe_plant`: the lane-block engine
-    evaluates it for eight states at once, with the same bits."""
+    dynamic pressure. A pure function, like :func:`observe_plant`."""
     qbar, vt_a = plant[0], plant[9]
     cb, sb, ca, sa, st, ct, sf, cf = trig[0], trig[1], trig[2], trig[3], trig[4], trig[5], trig[6], trig[7]
     w = wind_axis_angles_trig(x, d, ca, sa, cb, sb, cf, sf, ct, st)
