@@ -20,6 +20,7 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
+from smigc import atomic  # noqa: E402
 from smigc.envelope import BEARING_PATH, REASONS  # noqa: E402
 
 ENVELOPE_FIGURES = {
@@ -280,7 +281,8 @@ def write_envelope_figures(frame, grid, out_dir: str | Path, dpi: int = 100) -> 
     for metric, (name, _, _) in ENVELOPE_FIGURES.items():
         fig = figure_map(frame, grid, metric) if len(grid.axes) == 2 else figure_lines(frame, grid, metric)
         path = out / name
-        fig.savefig(path, dpi=dpi)
+        with atomic.replacing(path) as tmp:
+            fig.savefig(tmp, dpi=dpi)
         plt.close(fig)
         paths.append(path)
     return paths

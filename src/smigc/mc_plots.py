@@ -10,6 +10,8 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from smigc import atomic
+
 # Figures are drawn through matplotlib's object interface on the Agg canvas: no pyplot (its
 # backend machinery is 0.1 s more to import), nothing registered with a figure manager, and
 # the same figures in any thread.
@@ -247,7 +249,8 @@ def write_campaign_figures(frame, out_dir: str | Path, dpi: int = 100) -> list[P
 
     def save(key, maker) -> Path:
         path = out / CAMPAIGN_FIGURES[key]
-        maker(frame).savefig(path, dpi=dpi, pil_kwargs=PNG_OPTIONS)
+        with atomic.replacing(path) as tmp:
+            maker(frame).savefig(tmp, dpi=dpi, pil_kwargs=PNG_OPTIONS)
         return path
 
     with ThreadPoolExecutor(max_workers=len(makers), thread_name_prefix="smigc-figure") as pool:

@@ -17,6 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from smigc import atomic  # noqa: E402
+
 FIGURE_FILES = {
     "trajectory": "fig2_trajectory.png",
     "range_los": "fig3_range_los.png",
@@ -294,13 +296,15 @@ def write_figures(runs, out_dir: str | Path, dpi: int = 110) -> list[Path]:
     for key, maker in _MAKERS.items():
         fig = maker(runs)
         path = out / FIGURE_FILES[key]
-        fig.savefig(path, dpi=dpi)
+        with atomic.replacing(path) as tmp:
+            fig.savefig(tmp, dpi=dpi)
         plt.close(fig)
         paths.append(path)
     if any(has_disturbance(res) for _, res in runs):
         fig = figure_disturbance(runs)
         path = out / DISTURBANCE_FILE
-        fig.savefig(path, dpi=dpi)
+        with atomic.replacing(path) as tmp:
+            fig.savefig(tmp, dpi=dpi)
         plt.close(fig)
         paths.append(path)
     return paths

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
+from smigc import atomic, units
 from smigc import engine as E
 from smigc import status as st
-from smigc import units
 from smigc.air.block import HISTORY_CHANNELS as AIR_HISTORY_CHANNELS
 from smigc.laws.smigc import MIN_COS_LOS as SMIGC_MIN_COS_LOS
 from smigc.metrics import SETTLING_RULE
@@ -271,7 +271,7 @@ class Result:
         """Write the history, one row per step, with a header of channel names."""
         names = list(self.channels)
         data = np.column_stack([self.channels[n] for n in names]) if names else np.empty((0, 0))
-        with open(path, "w", newline="") as fh:
+        with atomic.replacing(path) as tmp, open(tmp, "w", newline="") as fh:
             writer = csv.writer(fh)
             writer.writerow(names)
             for row in data:
@@ -295,7 +295,7 @@ class Result:
 
     def write_summary(self, path: str | Path) -> None:
         """Write :meth:`summary` as JSON (NaN written as null)."""
-        Path(path).write_text(json.dumps(_jsonable(self.summary()), indent=2) + "\n")
+        atomic.write_text(path, json.dumps(_jsonable(self.summary()), indent=2) + "\n")
 
 
 def _jsonable(obj):

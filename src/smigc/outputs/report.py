@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from smigc import atomic
 from smigc.outputs.rundir import Flight, RunFolder
 
 BUCKETS = 700
@@ -427,5 +428,5 @@ def write_report(run: RunFolder, path: str | Path | None = None) -> Path:
     path = Path(path) if path is not None else run.path / "report.html"
     text = report_html(run)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text, encoding="utf-8")
+    atomic.write_text(path, text)
     return path
