@@ -26,13 +26,13 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import re
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from smigc import atomic
 from smigc.scenario import Scenario
 
 PARQUET_FILE = "envelope.parquet"
@@ -579,7 +579,7 @@ def run_grid_chunk(grid_json: dict, c: int, out_dir: str, threads: int | None = 
     The chunk function :func:`smigc.montecarlo.execute` calls for an envelope (in-process or
     on a Dask worker); returns (chunk, cells flown).
     """
-    from smigc.montecarlo import CHUNK_DIR
+    from smigc.montecarlo import chunk_identity, chunk_path, write_chunk
 
     if threads is not None:
         import numba
@@ -588,22 +588,16 @@ def run_grid_chunk(grid_json: dict, c: int, out_dir: str, threads: int | None = 
     grid = Grid.from_json(grid_json)
     lo, hi = grid.chunk_bounds(c)
     frame = fly_cells(grid, range(lo, hi))
-    path = Path(out_dir) / CHUNK_DIR / f"chunk-{c:06d}.parquet"
-    tmp = path.with_suffix(".tmp")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
+    write_chunk(frame, chunk_path(Path(out_dir), c), chunk_identity(grid, c))
     return c, hi - lo
 
 
 def _gather_chunks(grid: Grid, out: Path, *, wall_time_s: float | None = None):
     import pandas as pd
 
-    from smigc.montecarlo import CHUNK_DIR
+    from smigc.montecarlo import read_chunks
 
-    files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
-    if len(files) != grid.n_chunks:
-        raise RuntimeError(f"{len(files)} of {grid.n_chunks} chunks are on disk; resume with --resume")
-    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    return pd.concat(read_chunks(grid, out), ignore_index=True)
 
 
 # --------------------------------------------------------------------------------------
@@ -752,6 +746,9 @@ def build_grid(
     if cells > MAX_CELLS:
         shape = " x ".join(f"{len(a.values)} {a.path}" for a in axes)
         raise ValueError(f"{cells:,} cells ({shape}): at most {MAX_CELLS:,}; use coarser steps")
+    from smigc.montecarlo import check_memory
+
+    check_memory(cells * len(names), f"{cells:,} cells x {len(names)} laws")
     check_axes(base, axes)
     return Grid(base, tuple(axes), tuple(names), chunk_size, description)
 
@@ -883,16 +880,15 @@ def write_envelope(result: EnvelopeResult, out: str | Path, *, figures: bool = T
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     frame = result.frame
-    tmp = out / (PARQUET_FILE + ".tmp")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, out / PARQUET_FILE)
+    with atomic.replacing(out / PARQUET_FILE) as tmp:
+        frame.to_parquet(tmp, index=False)
     paths = []
     if figures:
         from smigc.envelope_plots import write_envelope_figures
 
         paths = write_envelope_figures(frame, result.grid, out)
         result.summary["figures"] = [p.name for p in paths]
-    (out / SUMMARY_FILE).write_text(json.dumps(_jsonable(result.summary), indent=2) + "\n")
+    atomic.write_text(out / SUMMARY_FILE, json.dumps(_jsonable(result.summary), indent=2) + "\n")
     result.out = out
     result.figures = paths
     return paths

@@ -15,6 +15,7 @@ import itertools
 import json
 import math
 import os
+import re
 import threading
 import time
 from dataclasses import dataclass
@@ -22,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from smigc import __version__
+from smigc import __version__, atomic
 from smigc.dispersions import Dispersion, check_against, engagement_seed, parse_dispersions, sample_member
 from smigc.metrics import SETTLING_RULE
 from smigc.scenario import Scenario, read_toml, scenario_from_dict
@@ -31,6 +32,11 @@ CAMPAIGN_FILE = "campaign.json"
 RESULTS_FILE = "results.parquet"
 SUMMARY_FILE = "summary.json"
 CHUNK_DIR = "chunks"
+LOCK_FILE = ".smigc.lock"
+"""Held (``flock``) by the process running a campaign in the folder: a second one is refused."""
+CHUNK_META_KEY = b"smigc.chunk"
+"""Key of a chunk's identity (:func:`chunk_identity`, JSON) in its Parquet key-value metadata."""
+_CHUNK_NAME = re.compile(r"chunk-(\d+)\.parquet")
 
 DEFAULT_CHUNK = 100
 """Engagements per chunk: ~2 s of work for paper-like engagements, so scheduling is < 1 %."""
@@ -96,6 +102,77 @@ class Campaign:
         if isinstance(scenario, Scenario) and controller is not None and controller != scenario.controller.kind:
             scenario = scenario.with_controller(controller)  # (a copy with the same law would equal it)
         return values, scenario
+
+
+ROW_BYTES = 4000
+"""Memory one engagement of one law costs a campaign at its peak, bytes (see
+:func:`check_fits`): its row of the results (~70 columns, three of text) held in the
+chunk's frame, in the concatenation, the sorted copy and Arrow's table while results.parquet
+is written. Measured: the peak RSS of an in-process campaign grows by ~X kB an engagement and law
+(paper-dispersed, --n 2000 against --n 8000)."""
+SPARE_FRACTION = 0.8
+"""Of the memory available, what a campaign may plan to use (the rest: the process itself,
+numba's loops, the figures)."""
+
+
+def available_memory_bytes() -> int | None:
+    """Memory this process can still take, bytes: the system's available memory (Linux's
+    ``MemAvailable``, else the free pages of ``os.sysconf``), less any ``ulimit -v``
+    (RLIMIT_AS) or cgroup (``memory.max``) headroom that is smaller; None when unknown."""
+    candidates = []
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    candidates.append(int(line.split()[1]) * 1024)
+    except (OSError, ValueError, IndexError):
+        pass
+    if not candidates:
+        with contextlib.suppress(ValueError, OSError, AttributeError):
+            candidates.append(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    with contextlib.suppress(ImportError, ValueError, OSError):
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm") as fh:
+                used = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+            candidates.append(max(0, soft - used))
+    with contextlib.suppress(OSError, ValueError, IndexError):
+        group = Path("/proc/self/cgroup").read_text().strip().splitlines()[0].split(":", 2)[2]
+        folder = Path("/sys/fs/cgroup") / group.lstrip("/")
+        limit = (folder / "memory.max").read_text().strip()
+        if limit != "max":
+            candidates.append(max(0, int(limit) - int((folder / "memory.current").read_text())))
+    return min(candidates) if candidates else None
+
+
+def check_memory(rows: int, what: str, row_bytes: int = ROW_BYTES) -> None:
+    """``ValueError`` starting with ``what`` when ``rows`` result rows would not fit in the
+    memory available (:func:`available_memory_bytes`, :data:`SPARE_FRACTION` of it)."""
+    available = available_memory_bytes()
+    if available is None:
+        return
+    budget = SPARE_FRACTION * available
+    need = rows * row_bytes
+    if need > budget:
+        raise ValueError(
+            f"{what}: {rows:,} result rows need about {_gigabytes(need)} of memory, more than the "
+            f"{_gigabytes(budget)} this run can use ({_gigabytes(available)} available); at most "
+            f"about {int(budget // row_bytes):,} rows fit"
+        )
+
+
+def _gigabytes(n: float) -> str:
+    return f"{n / 1e9:.3g} GB"
+
+
+def check_fits(campaign) -> None:
+    """Refuse, up front, a campaign whose results would not fit in memory (``--n``
+    named); an envelope grid checks its own in :func:`smigc.envelope.build_grid`."""
+    if isinstance(campaign, Campaign):
+        laws = len(campaign.controllers)
+        check_memory(campaign.n * laws, f"--n {campaign.n:,}" + (f" x {laws} laws" if laws > 1 else ""))
 
 
 def load_campaign_spec(spec: str | Path) -> tuple[Scenario, tuple[Dispersion, ...]]:
@@ -189,13 +266,114 @@ def run_chunk(campaign_json: dict, c: int, out_dir: str, threads: int | None = N
     import pandas as pd  # after the flight: a first chunk's import overlaps the other threads' flights
 
     frame = pd.concat(frames, ignore_index=True)
-    path = Path(out_dir) / CHUNK_DIR / f"chunk-{c:06d}.parquet"
-    tmp = path.with_suffix(".tmp")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
+    write_chunk(frame, chunk_path(Path(out_dir), c), chunk_identity(campaign, c))
     if local is not None:
         local.frames[c] = frame
     return c, hi - lo
+
+
+def chunk_path(out: Path, c: int) -> Path:
+    """Where chunk ``c`` of the campaign in ``out`` lies."""
+    return out / CHUNK_DIR / f"chunk-{c:06d}.parquet"
+
+
+def chunk_identity(campaign, c: int) -> dict:
+    """What identifies chunk ``c`` of ``campaign`` (a :class:`Campaign` or an envelope grid):
+    the campaign's fingerprint (:meth:`Campaign.identity`), the chunk, its engagements
+    ``first`` to ``stop - 1``, the seed, the laws and the rows it holds. Written into the
+    chunk's Parquet metadata and checked before a chunk on disk is used (:func:`check_chunk`)."""
+    lo, hi = campaign.chunk_bounds(c)
+    return {
+        "campaign": campaign.identity(),
+        "chunk": c,
+        "first": lo,
+        "stop": hi,
+        "seed": getattr(campaign, "seed", None),
+        "controllers": list(campaign.controllers),
+        "rows": (hi - lo) * len(campaign.controllers),
+    }
+
+
+def write_chunk(frame, path: Path, identity: dict) -> None:
+    """Write a chunk's frame to ``path`` whole (:mod:`smigc.atomic`), its ``identity`` in the
+    Parquet metadata and a checksum on every page (so that a damaged page is caught)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    meta = {**(table.schema.metadata or {}), CHUNK_META_KEY: json.dumps(identity, sort_keys=True).encode()}
+    with atomic.replacing(path) as tmp:
+        pq.write_table(table.replace_schema_metadata(meta), tmp, write_page_checksum=True)
+
+
+def read_chunk(path: Path, campaign, c: int):
+    """Chunk ``c`` of ``campaign`` from ``path`` as a DataFrame, or ``ValueError`` saying, in one
+    line naming the file, why that file is not it: unreadable (truncated, empty, a damaged
+    page), without an identity, or another chunk's or another campaign's."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(path, page_checksum_verification=True)
+    except (OSError, ValueError, pa.ArrowException) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValueError(f"{path} is not a readable Parquet file ({first})") from None
+    raw = (table.schema.metadata or {}).get(CHUNK_META_KEY)
+    try:
+        found = json.loads(raw) if raw is not None else None
+    except ValueError:
+        found = None
+    if not isinstance(found, dict):
+        raise ValueError(f"{path} carries no chunk identity (not written by this version of smigc)")
+    want = chunk_identity(campaign, c)
+    if found.get("campaign") != want["campaign"]:
+        raise ValueError(
+            f"{path} belongs to another campaign (fingerprint {found.get('campaign')}, not {want['campaign']})"
+        )
+    if found != want:
+        raise ValueError(
+            f"{path} holds chunk {found.get('chunk')} (engagements {found.get('first')} to "
+            f"{_last(found.get('stop'))}), not chunk {c} (engagements {want['first']} to {want['stop'] - 1})"
+        )
+    if table.num_rows != want["rows"]:
+        raise ValueError(f"{path} holds {table.num_rows} rows, not {want['rows']}")
+    return table.to_pandas()
+
+
+def _last(stop) -> object:
+    return stop - 1 if isinstance(stop, int) else "?"
+
+
+def check_chunk(path: Path, campaign, c: int) -> str | None:
+    """None when ``path`` is chunk ``c`` of ``campaign``, whole; else why not (one line)."""
+    try:
+        read_chunk(path, campaign, c)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+@contextlib.contextmanager
+def folder_lock(out: Path):
+    """Hold ``out``'s :data:`LOCK_FILE` for a campaign's lifetime (``fcntl.flock``, released
+    when the process ends, however it ends); ``ValueError`` when another process holds it."""
+    try:
+        import fcntl
+    except ImportError:  # (not on Windows: no lock)
+        yield
+        return
+    fd = os.open(out / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(
+                f"--out {out} is in use: another campaign is running into it (it holds {out / LOCK_FILE}); "
+                "wait for it to end, or choose another folder"
+            ) from None
+        yield
+    finally:
+        os.close(fd)
 
 
 class _Local:
@@ -275,28 +453,75 @@ def _chunk_frame(campaign, lo, hi, law, rows, flown):
     return pd.DataFrame(records)
 
 
-def prepare(campaign: Campaign, out: Path, *, resume: bool) -> set[int]:
-    """Create (or check, on resume) the campaign folder; returns the chunks already done."""
+def prepare(campaign: Campaign, out: Path, *, resume: bool, report=None) -> set[int]:
+    """Create (or check, on resume) the campaign folder; returns the chunks already done.
+
+    Call it holding the folder's lock (:func:`folder_lock`). On resume every chunk file is
+    read and checked (:func:`read_chunk`): one that is unreadable, or is not the chunk its
+    name says of this campaign, is flown again, and ``report`` (a callable taking one line)
+    hears which and why; a file whose name is no chunk of this campaign (``chunk-000031``
+    of a 30-chunk campaign) is left alone and ignored, with a line saying so. A missing,
+    empty or unreadable ``campaign.json`` does not block a fresh run, nor a resume of chunks
+    that identify themselves as this campaign's.
+    """
     chunks = out / CHUNK_DIR
     meta = out / CAMPAIGN_FILE
+    say = report if report is not None else (lambda line: None)
+    stored = _stored_campaign(meta)
     if resume:
-        if not meta.is_file():
-            raise ValueError(f"--resume: {out} holds no campaign to resume ({CAMPAIGN_FILE} missing)")
-        try:
-            old = type(campaign).from_json(json.loads(meta.read_text()))
-        except (KeyError, ValueError):
-            raise ValueError(f"--resume: {out} holds a different kind of run") from None
-        if old.identity() != campaign.identity():
-            raise ValueError(f"--resume: {out} holds a different campaign (scenario, dispersions, n, seed or laws)")
-        if old.chunk_size != campaign.chunk_size:
-            raise ValueError(f"--resume: chunk size must stay {old.chunk_size} (was changed to {campaign.chunk_size})")
-    elif meta.exists() or (chunks.exists() and any(chunks.iterdir())):
+        if stored is None:
+            if not _chunk_files(chunks):
+                raise ValueError(f"--resume: {out} holds no campaign to resume ({CAMPAIGN_FILE} missing)")
+            say(f"--resume: {meta} is missing or unreadable; the chunks are checked against this campaign")
+        else:
+            try:
+                old = type(campaign).from_json(stored)
+            except (KeyError, ValueError, TypeError):
+                raise ValueError(f"--resume: {out} holds a different kind of run") from None
+            if old.identity() != campaign.identity():
+                raise ValueError(f"--resume: {out} holds a different campaign (scenario, dispersions, n, seed or laws)")
+            if old.chunk_size != campaign.chunk_size:
+                raise ValueError(
+                    f"--resume: chunk size must stay {old.chunk_size} (was changed to {campaign.chunk_size})"
+                )
+    elif stored is not None or (chunks.exists() and any(chunks.iterdir())):
         raise ValueError(f"--out {out} already holds a campaign: pass --resume, or choose another folder")
     chunks.mkdir(parents=True, exist_ok=True)
-    for tmp in chunks.glob("*.tmp"):
+    for folder in (out, chunks):
+        atomic.remove_temporaries(folder)
+    for tmp in chunks.glob("*.tmp"):  # (what smigc 0.5.2 and earlier left)
         tmp.unlink()
-    meta.write_text(json.dumps(campaign.to_json(), indent=2) + "\n")
-    return {int(p.stem.split("-")[1]) for p in chunks.glob("chunk-*.parquet")}
+    atomic.write_text(meta, json.dumps(campaign.to_json(), indent=2) + "\n")
+    done = set()
+    for path in _chunk_files(chunks):
+        match = _CHUNK_NAME.fullmatch(path.name)
+        c = int(match.group(1)) if match else -1
+        if not 0 <= c < campaign.n_chunks or path != chunk_path(out, c):
+            say(
+                f"warning: ignoring {path}: no chunk of this campaign has that name "
+                f"(chunk-000000 to chunk-{campaign.n_chunks - 1:06d})"
+            )
+            continue
+        reason = check_chunk(path, campaign, c)
+        if reason is None:
+            done.add(c)
+        else:
+            say(f"--resume: {reason}: flying chunk {c} again")
+    return done
+
+
+def _stored_campaign(meta: Path) -> dict | None:
+    """The content of ``campaign.json``, or None when it is missing, empty or not JSON (a
+    write cut short by smigc 0.5.2 and earlier, which did not write it atomically)."""
+    try:
+        data = json.loads(meta.read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _chunk_files(chunks: Path) -> list[Path]:
+    return sorted(chunks.glob("chunk-*.parquet")) if chunks.is_dir() else []
 
 
 def execute(
@@ -332,16 +557,20 @@ def execute(
         raise ValueError(f"threads must be >= 1, got {threads}")
     chunk_fn = run_chunk if chunk_fn is None else chunk_fn
     finish = aggregate if finish is None else finish
-    done = prepare(campaign, out, resume=resume)
+    check_fits(campaign)
+    if resume and not out.is_dir():
+        raise ValueError(f"--resume: {out} holds no campaign to resume ({CAMPAIGN_FILE} missing)")
+    out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out):
+        return _execute(campaign, out, workers, scheduler, resume, progress, report, chunk_fn, finish, threads)
+
+
+def _execute(campaign, out, workers, scheduler, resume, progress, report, chunk_fn, finish, threads) -> dict:
+    """:func:`execute` once the folder is locked."""
+    done = prepare(campaign, out, resume=resume, report=report)
     todo = [c for c in range(campaign.n_chunks) if c not in done]
-    if resume and report is not None:
-        if not todo:
-            report(
-                f"--resume: nothing to do: all {campaign.n_chunks} chunks of this campaign are already in "
-                f"{out / CHUNK_DIR}; summary.json, results.parquet and the figures were written again"
-            )
-        else:
-            report(f"--resume: {len(done)} of {campaign.n_chunks} chunks already done; flying the other {len(todo)}")
+    if resume and report is not None and todo:
+        report(f"--resume: {len(done)} of {campaign.n_chunks} chunks already done; flying the other {len(todo)}")
     bar = None
     if progress:
         from tqdm import tqdm
@@ -366,10 +595,16 @@ def execute(
             if bar is not None:
                 bar.close()
         wall = time.perf_counter() - start
-        return finish(campaign, out, wall_time_s=wall)
+        result = finish(campaign, out, wall_time_s=wall)
     finally:
         if local is not None:
             _IN_PROCESS.pop(str(out), None)
+    if resume and report is not None and not todo:
+        report(
+            f"--resume: nothing to do: all {campaign.n_chunks} chunks of this campaign were already in "
+            f"{out / CHUNK_DIR}; summary.json, results.parquet and the figures were written again"
+        )
+    return result
 
 
 def in_process_threads() -> int:
@@ -635,23 +870,34 @@ def summarize_by_intensity(campaign: Campaign, frame) -> dict | None:
     return out
 
 
+def read_chunks(campaign, out: Path) -> list:
+    """Every chunk's frame, in order: those this process flew from memory, the others read
+    from their files and checked (:func:`read_chunk`; ``ValueError`` naming a missing or
+    wrong file). Files that are no chunk of the campaign are not read."""
+    held = _IN_PROCESS[str(out)].frames if str(out) in _IN_PROCESS else {}
+    frames = []
+    for c in range(campaign.n_chunks):
+        if c in held:
+            frames.append(held[c])
+            continue
+        path = chunk_path(out, c)
+        if not path.is_file():
+            raise ValueError(f"{path} is missing; fly it with --resume")
+        frames.append(read_chunk(path, campaign, c))
+    return frames
+
+
 def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None) -> dict:
     """Concatenate the chunks into results.parquet, write summary.json and the figures."""
     import pandas as pd
 
     from smigc.mc_plots import write_campaign_figures
 
-    files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
-    if len(files) != campaign.n_chunks:
-        raise RuntimeError(f"{len(files)} of {campaign.n_chunks} chunks are on disk; resume with --resume")
-    held = _IN_PROCESS[str(out)].frames if str(out) in _IN_PROCESS else {}
-    frames = []
-    for f in files:
-        c = int(f.stem.split("-")[1])
-        frames.append(held[c] if c in held else pd.read_parquet(f))
+    frames = read_chunks(campaign, out)
     frame = pd.concat(frames, ignore_index=True)
     frame = frame.sort_values(["controller", "engagement"], kind="stable").reset_index(drop=True)
-    frame.to_parquet(out / RESULTS_FILE, index=False)
+    with atomic.replacing(out / RESULTS_FILE) as tmp:
+        frame.to_parquet(tmp, index=False)
     summary = {
         "engagements": campaign.n,
         "seed": campaign.seed,
@@ -666,6 +912,6 @@ def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None
         summary["by_turbulence_intensity"] = by_intensity
     from smigc.result import _jsonable
 
-    (out / SUMMARY_FILE).write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+    atomic.write_text(out / SUMMARY_FILE, json.dumps(_jsonable(summary), indent=2) + "\n")
     write_campaign_figures(frame, out)
     return summary
