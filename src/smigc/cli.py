@@ -9,7 +9,7 @@ import os
 import sys
 from pathlib import Path
 
-from smigc import __version__
+from smigc import __version__, atomic
 from smigc.outputs import cli as outputs_cli
 
 
@@ -240,9 +240,9 @@ def _cmd_compare(args) -> int:
     write_figures([(f"{chr(ord('a') + i)}) ", r) for i, r in enumerate(results)], out)
     table = metrics_table(results)
     title = " vs ".join(law_title(r.controller) for r in results)
-    (out / "metrics.md").write_text(f"# {scenario.name}: {title}\n\n" + table)
-    (out / "summary.json").write_text(
-        json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
+    atomic.write_text(out / "metrics.md", f"# {scenario.name}: {title}\n\n" + table)
+    atomic.write_text(
+        out / "summary.json", json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
     )
     outputs_cli.write_requested(args, out)
     print("\n".join(lines))
@@ -587,3 +587,6 @@ def _main(argv: list[str] | None) -> int:
     except MemoryError:
         print("smigc: error: not enough memory for this run (shorten simulation.duration_s)", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # (montecarlo and envelope say more: where the chunks are)
+        print("smigc: interrupted", file=sys.stderr)
+        return 130

@@ -21,6 +21,7 @@ from smigc.config_base import Finite, NonNegative, Positive, _Strict
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
 from smigc.laws.registry import canonical_name, known_laws, law_class
+from smigc.sensors import MIN_SAMPLE_RATE_HZ
 
 PRESETS = ("paper", "paper-dispersed")
 MAX_STEPS = 2_000_000
@@ -202,6 +203,12 @@ class Scenario(_Strict):
             raise ValueError(f"sensors.latency_s: {sens.latency_s} s must be a whole number of steps of {sim.step_s} s")
         if sens.sample_rate_hz is not None:
             plant_hz = 1.0 / sim.step_s
+            if sens.sample_rate_hz < MIN_SAMPLE_RATE_HZ:
+                raise ValueError(
+                    f"sensors.sample_rate_hz: {sens.sample_rate_hz:.6g} Hz is below {MIN_SAMPLE_RATE_HZ:g} Hz: the law "
+                    "must sample at least once a second of flight (the F-16's short period and roll mode act within "
+                    "a second; between samples it flies open loop)"
+                )
             if sens.sample_rate_hz > plant_hz * (1 + 1e-9):
                 raise ValueError(
                     f"sensors.sample_rate_hz: {sens.sample_rate_hz} Hz is above the plant's rate ({plant_hz:g} Hz)"

@@ -15,6 +15,11 @@ from smigc.rng import noise_normal
 
 _CACHE = True
 
+MIN_SAMPLE_RATE_HZ = 1.0
+"""Slowest law rate, ``sensors.sample_rate_hz`` (a sample every second of flight at least):
+below it the law's held command outlasts the F-16's rigid-body motions it steers (the short
+period and the roll mode act within a second), so the aircraft flies open loop between samples."""
+
 N_SENSOR_PARAMS = 6
 (SEED, SPEED, ALPHA_BETA, ATTITUDE, RATES, POSITION) = range(N_SENSOR_PARAMS)
 

@@ -3,8 +3,9 @@
 :func:`pack` is the SI -> model-unit boundary for a whole engagement: it trims the chaser,
 and fills the engine's state, loop-state and parameter vectors and the law's own
 parameter and state vectors. :func:`simulate` runs the compiled loop (:mod:`smigc.engine`,
-the same compiled function a batch member runs) in chunks, so that a progress bar can
-follow a long run, and unpacks history and metrics into a :class:`~smigc.result.Result`.
+the same compiled function a batch member runs) in calls of :data:`STEPS_PER_CALL` steps, so
+that Ctrl-C stops a long run and a progress bar can follow it, and unpacks history and
+metrics into a :class:`~smigc.result.Result`.
 """
 
 from __future__ import annotations
@@ -45,6 +46,13 @@ for SMIGC, a target abeam or behind."""
 
 REVERSAL_DEADBAND_DPS = 0.5
 """A command reversal counts only between command moves faster than this, deg/s."""
+
+STEPS_PER_CALL = 4000
+"""Steps of one compiled call of a single run (:func:`simulate`): between two calls Python
+raises a pending Ctrl-C, so a run of any length stops within one call's time (0.05 s in
+still air, about 0.2 s in the slowest turbulence). :func:`call_steps` rounds it down to a
+whole number of ``update_every_steps``: a call must begin at a step where the disturbance
+block runs, because each call starts with the disturbance zero."""
 
 
 @dataclass(frozen=True)
@@ -249,7 +257,7 @@ def simulate(
     M = np.zeros(E.M_SIZE)
     E.init_metrics(M)
     hist = np.zeros((n + 1 if record_history else 0, E.H_SIZE))
-    chunk = max(1, n // 100) if progress else n + 1
+    chunk = call_steps(n, air_every_steps(scenario), progress)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -270,6 +278,13 @@ def simulate(
     if bar is not None:
         bar.close()
     return make_result(scenario, packed, M, hist if record_history else None, wall, warnings)
+
+
+def call_steps(n_steps: int, air_every: int, progress: bool) -> int:
+    """Steps per compiled call of a run of ``n_steps``: :data:`STEPS_PER_CALL` (a hundredth of
+    the run for a progress bar, if smaller), a whole number of disturbance updates."""
+    chunk = min(STEPS_PER_CALL, max(1, n_steps // 100)) if progress else STEPS_PER_CALL
+    return air_every * max(1, chunk // air_every)
 
 
 def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_time_s: float, warnings) -> Result:

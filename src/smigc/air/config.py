@@ -25,6 +25,12 @@ Seed = Annotated[int, Field(ge=0, lt=2**52)]
 F16_WINGSPAN_M = 9.144
 """The Stevens & Lewis F-16's span, b = 30 ft, used by the angular gust filters."""
 
+MIN_SAMPLE_SPACING_M = 0.3048
+"""Shortest turbulence sample spacing, m (1 ft, b/30 for the F-16): 29 samples on the shortest
+scale the standard's filters model, the rotary gusts' 3b/π = 8.7 m, ten times the default's
+density. The field is sampled at the c.g. of a 9 m airframe, so a finer field resolves nothing
+the model represents, while the filter work grows as 1 / spacing (docs/air.md §5)."""
+
 
 class WindConfig(_Strict):
     """Steady wind in the local NED frame, optionally sheared with altitude above the ground.
@@ -101,12 +107,27 @@ class TurbulenceConfig(_Strict):
     @classmethod
     def _spacing_within_the_wingspan(cls, spacing, info):
         wingspan = info.data.get("wingspan_m")
+        if spacing is not None and spacing < MIN_SAMPLE_SPACING_M:
+            raise ValueError(
+                f"{spacing:.6g} m is below {MIN_SAMPLE_SPACING_M} m (1 ft, 29 samples on the rotary gusts' "
+                "shortest scale 3b/π): the field is sampled at the aircraft's c.g., so a finer one resolves "
+                "nothing more, and the filter work grows as 1 / spacing"
+            )
         if spacing is not None and wingspan is not None and spacing > wingspan:
             raise ValueError(
                 f"{spacing} m is longer than wingspan_m ({wingspan} m): the rotary gusts' shortest "
                 "scale, 3b/π, would span less than one sample"
             )
         return spacing
+
+    @model_validator(mode="after")
+    def _default_spacing_above_the_floor(self):
+        if self.sample_spacing_m is None and self.effective_spacing_m < MIN_SAMPLE_SPACING_M:
+            raise ValueError(
+                f"wingspan_m: {self.wingspan_m:.6g} m makes the default sample spacing (a third of it) "
+                f"shorter than {MIN_SAMPLE_SPACING_M} m; give sample_spacing_m >= {MIN_SAMPLE_SPACING_M}"
+            )
+        return self
 
     @property
     def effective_spacing_m(self) -> float:

@@ -17,16 +17,20 @@ from __future__ import annotations
 
 import datetime as dt
 import io
-import math
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from smigc import atomic
 from smigc.outputs.geodesy import ned_to_geodetic
 from smigc.outputs.rundir import Flight, RunFolder, site_of
 
 DEFAULT_RATE_HZ = 20.0
+MAX_RATE_HZ = 1000.0
+"""Highest ``--acmi-rate``: a frame a millisecond, ten times the history's rows at the default
+0.01 s step (a rate above the history's writes every row; the bound keeps the frame instants
+an array that fits in memory)."""
 CHASER_COLORS = ("Blue", "Green", "Cyan", "Violet", "Orange", "Yellow")
 """Tacview colours of the chasers, law by law (the target is Red)."""
 TARGET_ID = "200"
@@ -165,8 +169,8 @@ def acmi_text(run: RunFolder, rate_hz: float = DEFAULT_RATE_HZ) -> str:
             f"{run.path}: a {run.kind} folder has no flight to export; "
             "fly one engagement with `smigc replay DIR --engagement K --acmi`"
         )
-    if not (rate_hz > 0.0 and math.isfinite(rate_hz)):
-        raise ValueError(f"--acmi-rate must be a positive number of Hz, got {rate_hz}")
+    if not (0.0 < rate_hz <= MAX_RATE_HZ):
+        raise ValueError(f"--acmi-rate must be above 0 and at most {MAX_RATE_HZ:g} Hz, got {rate_hz:.6g}")
     site = site_of(run.scenario, source=str(run.flights[0].path / "summary.json") if run.flights else str(run.path))
     flights = [f for f in run.flights]
     frames: dict[float, list[str]] = {}
@@ -236,10 +240,10 @@ def write_acmi(run: RunFolder, path: str | Path, rate_hz: float = DEFAULT_RATE_H
     text = acmi_text(run, rate_hz)
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.name.endswith(".zip.acmi"):
-        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        with atomic.replacing(path) as tmp, zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
             zf.writestr(path.name[: -len(".zip.acmi")] + ".txt.acmi", text.encode("utf-8"))
     else:
-        path.write_text(text, encoding="utf-8")
+        atomic.write_text(path, text)
     return path
 
 

@@ -19,6 +19,9 @@ import numpy as np
 from smigc.outputs.rundir import RunFolder
 
 DEFAULT_FPS = 10.0
+MAX_FPS = 60.0
+"""Highest ``--fps``: more frames a second than a screen shows only cost rendering time (and,
+for a GIF, whose frame delays are whole hundredths of a second, memory: ~0.7 MB a frame)."""
 TRAIL_S = 10.0
 """Length of the trailing path behind each aircraft, s."""
 COLORS = ("tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:cyan", "tab:brown", "tab:pink", "tab:gray")
@@ -37,6 +40,12 @@ def expected_frames(run: RunFolder, fps: float = DEFAULT_FPS) -> int:
     """Number of frames :func:`write_animation` writes for ``run``."""
     longest = max(run.flights, key=len)
     return len(frame_times(longest.time_s, fps))
+
+
+def check_fps(fps: float) -> None:
+    """``ValueError`` naming ``--fps`` unless 0 < fps <= :data:`MAX_FPS`."""
+    if not (0.0 < fps <= MAX_FPS):
+        raise ValueError(f"--fps must be above 0 and at most {MAX_FPS:g} frames a second, got {fps:.6g}")
 
 
 def check_format(path: str | Path) -> str:
@@ -112,8 +121,7 @@ def write_animation(
     """
     if run.kind not in ("run", "compare"):
         raise ValueError(f"{run.path}: a {run.kind} folder has no flight to animate; replay one engagement first")
-    if not fps > 0:
-        raise ValueError(f"--fps must be positive, got {fps}")
+    check_fps(fps)
     path = Path(path)
     suffix = check_format(path)
     ffmpeg = shutil.which("ffmpeg")

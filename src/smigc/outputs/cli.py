@@ -29,12 +29,14 @@ def require(module: str, what: str) -> None:
 
 
 def _rate_hz(text: str) -> float:
+    from smigc.outputs.acmi import MAX_RATE_HZ
+
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number of Hz, got {text!r}") from None
-    if not (value > 0.0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"must be a positive number of Hz, got {text}")
+    if not (0.0 < value <= MAX_RATE_HZ):
+        raise argparse.ArgumentTypeError(f"must be above 0 and at most {MAX_RATE_HZ:g} Hz, got {text}")
     return value
 
 
@@ -198,12 +200,11 @@ def _cmd_report(args) -> int:
 
 
 def _cmd_animate(args) -> int:
-    from smigc.outputs.animate import check_format, write_animation
+    from smigc.outputs.animate import check_format, check_fps, write_animation
     from smigc.outputs.rundir import read_run_folder
 
     check_format(args.out)
-    if not (args.fps > 0 and math.isfinite(args.fps)):
-        raise ValueError(f"--fps must be positive, got {args.fps}")
+    check_fps(args.fps)
     if not (args.dpi > 0 and math.isfinite(args.dpi)):
         raise ValueError(f"--dpi must be positive, got {args.dpi}")
     run = read_run_folder(args.dir)
