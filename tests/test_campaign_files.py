@@ -375,9 +375,9 @@ def test_an_n_whose_results_cannot_fit_is_refused_before_anything_compiles(tmp_p
 
 def test_the_memory_check_compares_with_what_is_available(monkeypatch, finished):
     monkeypatch.setattr(mc, "available_memory_bytes", lambda: 10 * 10**9)
-    mc.check_memory(10**6, "--n 1,000,000")  # 4 GB of 8 usable: fits
-    with pytest.raises(ValueError, match=r"^--n 3,000,000: 3,000,000 result rows need about 12 GB"):
-        mc.check_memory(3 * 10**6, "--n 3,000,000")
+    mc.check_memory(3 * 10**6, "--n 3,000,000")  # 7.5 GB of 8 usable: fits
+    with pytest.raises(ValueError, match=r"^--n 4,000,000: 4,000,000 result rows need about 10 GB"):
+        mc.check_memory(4 * 10**6, "--n 4,000,000")
     monkeypatch.setattr(mc, "available_memory_bytes", lambda: None)
     mc.check_memory(10**12, "--n")  # unknown: no refusal
     frame = results(finished)

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from pathlib import Path
 
@@ -137,9 +138,10 @@ LONG_RUN = textwrap.dedent(
 
 
 def test_ctrl_c_stops_a_long_run_within_a_second_with_one_line(tmp_path):
-    """A 15,000 s run (1.5 million steps, about 15 s of flight in one compiled call): SIGINT
-    half a second into the flight ends it within 1.5 s, exit 130 and one line, no files."""
-    toml = write(tmp_path, "[simulation]\nduration_s = 15000.0\n[target]\nspeed_mps = 154.0\n")
+    """A 15,000 s run (1.5 million steps, about 9 s of flight at full speed): SIGINT a second
+    into the flight is answered within a second, with one line and exit 130, and no files.
+    (The interpreter's own teardown after that line, ~0.3 s on an idle host, is not counted.)"""
+    toml = write(tmp_path, "[simulation]\nduration_s = 15000.0\n")
     out = tmp_path / "out"
     src = str(Path(smigc.__file__).parents[1])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
@@ -150,20 +152,23 @@ def test_ctrl_c_stops_a_long_run_within_a_second_with_one_line(tmp_path):
         text=True,
         env=env,
     )
+    lines: list[tuple[float, str]] = []
+    reader = threading.Thread(target=lambda: lines.extend((time.perf_counter(), line) for line in proc.stderr))
     try:
         assert proc.stdout.readline().strip() == "flying"
-        time.sleep(1.0)  # loading the scenario and the trim: well under this
-        assert proc.poll() is None, proc.stderr.read()
+        reader.start()
+        time.sleep(1.0)  # loading the scenario and the trim take a few ms: the flight is under way
+        assert proc.poll() is None, lines
         sent = time.perf_counter()
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-        took = time.perf_counter() - sent
+        proc.wait(timeout=60)
+        reader.join(timeout=10)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    err = proc.stderr.read().strip()
-    assert proc.returncode == 130, err
-    assert err.splitlines()[-1] == "smigc: interrupted" and "Traceback" not in err, err
-    assert took < 1.5, f"{took:.2f} s after Ctrl-C"
+    assert proc.returncode == 130, lines
+    assert [line.strip() for _, line in lines] == ["smigc: interrupted"], lines
+    answered = lines[0][0] - sent
+    assert answered < 1.0, f"answered {answered:.2f} s after Ctrl-C"
     assert not (out / "history.csv").exists()

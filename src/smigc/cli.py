@@ -280,9 +280,10 @@ def _cmd_montecarlo(args) -> int:
         laws = ("ppg-di", "smigc")
     else:
         laws = (args.controller or base.controller.kind,)
+    campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
+    mc.check_fits(campaign)  # before any compile
     _prepare([base.law(spec) for spec in laws], base, lanes=True)
     settle_heap()
-    campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
     for note in notes:
         print(f"smigc: {note}", file=sys.stderr)

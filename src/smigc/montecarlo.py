@@ -104,12 +104,13 @@ class Campaign:
         return values, scenario
 
 
-ROW_BYTES = 4000
+ROW_BYTES = 2500
 """Memory one engagement of one law costs a campaign at its peak, bytes (see
-:func:`check_fits`): its row of the results (~70 columns, three of text) held in the
-chunk's frame, in the concatenation, the sorted copy and Arrow's table while results.parquet
-is written. Measured: the peak RSS of an in-process campaign grows by ~X kB an engagement and law
-(paper-dispersed, --n 2000 against --n 8000)."""
+:func:`check_fits`): its row of the results (~40 columns, three of text) held in its chunk's
+frame, in the concatenation, the sorted copy and Arrow's table while results.parquet is
+written. Measured: :func:`aggregate`'s peak RSS over 100,000 and 300,000 rows of
+paper-dispersed (11 dispersed columns) grows by 1.6 kB a row; 2.5 kB leaves room for ~25 more
+dispersed columns (~32 bytes a row each)."""
 SPARE_FRACTION = 0.8
 """Of the memory available, what a campaign may plan to use (the rest: the process itself,
 numba's loops, the figures)."""

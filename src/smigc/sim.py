@@ -47,12 +47,14 @@ for SMIGC, a target abeam or behind."""
 REVERSAL_DEADBAND_DPS = 0.5
 """A command reversal counts only between command moves faster than this, deg/s."""
 
-STEPS_PER_CALL = 4000
+STEPS_PER_CALL = 25_000
 """Steps of one compiled call of a single run (:func:`simulate`): between two calls Python
-raises a pending Ctrl-C, so a run of any length stops within one call's time (0.05 s in
-still air, about 0.2 s in the slowest turbulence). :func:`call_steps` rounds it down to a
-whole number of ``update_every_steps``: a call must begin at a step where the disturbance
-block runs, because each call starts with the disturbance zero."""
+raises a pending Ctrl-C, so a run of any length stops within one call's time (measured: 0.1 s
+in still air, 0.3 s for von Kármán turbulence at the finest spacing, updated every step). A
+call costs ~0.4 ms more than its steps (numba's dispatch), 0.5 % of 25,000 steps; the paper
+run (13,001 steps) is one call. :func:`call_steps` rounds it down to a whole number of
+``update_every_steps``: a call must begin at a step where the disturbance block runs, because
+each call starts with the disturbance zero."""
 
 
 @dataclass(frozen=True)
