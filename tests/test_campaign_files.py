@@ -217,10 +217,11 @@ def test_replacing_keeps_the_old_file_when_the_writer_fails(tmp_path):
     target = tmp_path / "summary.json"
     target.write_text("old")
     for error in (OSError(errno.ENOSPC, "No space left on device"), KeyboardInterrupt()):
-        with pytest.raises(type(error)), atomic.replacing(target) as tmp:
-            assert tmp.parent == tmp_path and tmp.suffix == ".json"
-            tmp.write_text("half of the ne")
-            raise error
+        with pytest.raises(type(error), match=f"cannot write {target}" if isinstance(error, OSError) else None):
+            with atomic.replacing(target) as tmp:
+                assert tmp.parent == tmp_path and tmp.suffix == ".json"
+                tmp.write_text("half of the ne")
+                raise error
         assert target.read_text() == "old"
         assert list(tmp_path.iterdir()) == [target]
     atomic.write_text(target, "new")
@@ -245,7 +246,8 @@ def test_a_full_disk_while_campaign_json_is_written_leaves_no_campaign_json(
     out = tmp_path / "camp"
     _full_disk_for(monkeypatch, "campaign.json")
     assert run(*campaign_args(spec, out)) == 2
-    assert "No space left on device" in one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
+    assert f"cannot write {out / 'campaign.json'}: No space left on device" in line
     assert not (out / "campaign.json").exists()
     assert temporaries(out) == []
     monkeypatch.undo()
@@ -267,7 +269,7 @@ def test_a_full_disk_while_a_chunk_is_written_resumes_to_the_same_campaign(
 
     monkeypatch.setattr(pq, "write_table", write_table)
     assert run(*campaign_args(spec, out)) == 2
-    assert "No space left on device" in one_line(capsys.readouterr().err)
+    assert f"cannot write {chunk(out, 2)}: No space left on device" in one_line(capsys.readouterr().err)
     assert not chunk(out, 2).exists() and temporaries(out) == []
     assert not (out / "results.parquet").exists()
     monkeypatch.undo()
@@ -285,7 +287,7 @@ def test_a_full_disk_while_results_are_rewritten_keeps_the_old_ones(copy, spec, 
 
     monkeypatch.setattr(pd.DataFrame, "to_parquet", to_parquet)
     assert run(*campaign_args(spec, copy, "--resume")) == 2
-    one_line(capsys.readouterr().err)
+    assert f"cannot write {copy / 'results.parquet'}" in one_line(capsys.readouterr().err)
     assert {name: (copy / name).read_bytes() for name in before} == before
     assert temporaries(copy) == []
     monkeypatch.setattr(pd.DataFrame, "to_parquet", real)

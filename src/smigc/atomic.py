@@ -28,17 +28,26 @@ def replacing(path: str | Path) -> Iterator[Path]:
     """A temporary path to write ``path``'s new content to; renamed to ``path`` on success.
 
     The temporary keeps ``path``'s suffix, so that writers which choose a format by it
-    (matplotlib's ``savefig``) write the same format.
+    (matplotlib's ``savefig``) write the same format. An ``OSError`` (a full disk) comes out
+    naming ``path``, for a one-line message that says which file was not written.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{secrets.token_hex(6)}{TMP_MARK}{path.suffix}")
     try:
         yield tmp
         os.replace(tmp, path)
+    except OSError as exc:
+        _remove(tmp)
+        text = f"cannot write {path}: {exc.strerror or exc}"
+        raise (OSError(exc.errno, text) if exc.errno is not None else OSError(text)) from exc
     except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
+        _remove(tmp)
         raise
+
+
+def _remove(tmp: Path) -> None:
+    with contextlib.suppress(OSError):
+        tmp.unlink()
 
 
 def write_text(path: str | Path, text: str, encoding: str = "utf-8") -> None:

@@ -206,8 +206,8 @@ class Scenario(_Strict):
             if sens.sample_rate_hz < MIN_SAMPLE_RATE_HZ:
                 raise ValueError(
                     f"sensors.sample_rate_hz: {sens.sample_rate_hz:.6g} Hz is below {MIN_SAMPLE_RATE_HZ:g} Hz: the law "
-                    "must sample at least once a second of flight (the F-16's short period and roll mode act within "
-                    "a second; between samples it flies open loop)"
+                    "must sample at least once a second of flight (the F-16's roll and pitch modes settle within a "
+                    "second and its Dutch roll oscillates at 0.5 Hz; between samples it flies open loop)"
                 )
             if sens.sample_rate_hz > plant_hz * (1 + 1e-9):
                 raise ValueError(

@@ -17,8 +17,10 @@ _CACHE = True
 
 MIN_SAMPLE_RATE_HZ = 1.0
 """Slowest law rate, ``sensors.sample_rate_hz`` (a sample every second of flight at least):
-below it the law's held command outlasts the F-16's rigid-body motions it steers (the short
-period and the roll mode act within a second), so the aircraft flies open loop between samples."""
+below it the law's held command outlasts the F-16's rigid-body motions it steers, so the
+aircraft flies open loop between samples. Linearised at the paper's trim (154 m/s, 524 m):
+the roll mode's time constant is 0.29 s, the pitch modes' 0.54 and 1.0 s, and the Dutch roll
+oscillates at 0.48 Hz, which 1 Hz samples only just twice a period."""
 
 N_SENSOR_PARAMS = 6
 (SEED, SPEED, ALPHA_BETA, ATTITUDE, RATES, POSITION) = range(N_SENSOR_PARAMS)
