@@ -400,3 +400,20 @@ def test_an_envelope_grid_that_cannot_fit_is_refused_naming_its_cells(monkeypatc
         envelope.build_grid(
             "paper", ["smigc", "ppg-di"], ["geometry.los_bearing_deg=0:499:1", "geometry.range_m=1000:1499:1"]
         )
+
+
+def test_an_envelope_chunk_copied_over_another_is_flown_again(tmp_path):
+    from smigc.envelope import BEARING_PATH, run_envelope
+
+    axes = {BEARING_PATH: [0.0, 45.0, 90.0, 135.0]}
+    kw = {"duration_s": 3.0, "workers": 0, "chunk_size": 2, "figures": False}
+    out = tmp_path / "env"
+    whole = run_envelope("paper", ["smigc"], axes, out=out, **kw)
+    shutil.copyfile(chunk(out, 0), chunk(out, 1))
+    heard = []
+    from smigc.envelope import build_grid, fly_grid
+
+    grid = build_grid("paper", ["smigc"], axes, duration_s=3.0, chunk_size=2)
+    resumed = fly_grid(grid, out=out, workers=0, resume=True, figures=False, report=heard.append)
+    assert any(f"{chunk(out, 1)} holds chunk 0" in line and "flying chunk 1 again" in line for line in heard), heard
+    pd.testing.assert_frame_equal(resumed.frame, whole.frame)

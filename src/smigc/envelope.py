@@ -822,8 +822,10 @@ def fly_grid(
     resume: bool = False,
     progress: bool = False,
     figures: bool = True,
+    report=None,
 ) -> EnvelopeResult:
-    """Fly a validated :class:`Grid` (see :func:`run_envelope`)."""
+    """Fly a validated :class:`Grid` (see :func:`run_envelope`); ``report`` (a callable taking
+    one line) hears what a resume found (:func:`smigc.montecarlo.execute`)."""
     from smigc import batch
 
     if workers is not None and workers < 0:
@@ -845,6 +847,7 @@ def fly_grid(
                 progress=progress,
                 chunk_fn=run_grid_chunk,
                 finish=_gather_chunks,
+                report=report,
             )
         except ValueError as exc:  # montecarlo.prepare speaks of campaigns
             text = str(exc).replace("(scenario, dispersions, n, seed or laws)", "(scenario, axes or laws)")
@@ -1001,7 +1004,13 @@ def cmd_envelope(args) -> int:
     print(f"envelope: {grid.n} cells ({shape}) x {len(grid.controllers)} laws on {grid.base_description}")
     try:
         result = fly_grid(
-            grid, out=out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=_progress()
+            grid,
+            out=out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            progress=_progress(),
+            report=lambda line: print(f"smigc: {line}", file=sys.stderr),
         )
     except KeyboardInterrupt:
         if chunked(grid, workers=args.workers, scheduler=args.scheduler, resume=args.resume):

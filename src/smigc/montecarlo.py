@@ -601,9 +601,10 @@ def _execute(campaign, out, workers, scheduler, resume, progress, report, chunk_
         if local is not None:
             _IN_PROCESS.pop(str(out), None)
     if resume and report is not None and not todo:
+        rewritten = "; summary.json, results.parquet and the figures were written again" if finish is aggregate else ""
         report(
             f"--resume: nothing to do: all {campaign.n_chunks} chunks of this campaign were already in "
-            f"{out / CHUNK_DIR}; summary.json, results.parquet and the figures were written again"
+            f"{out / CHUNK_DIR}{rewritten}"
         )
     return result
 
