@@ -51,8 +51,9 @@ STEPS_PER_CALL = 25_000
 """Steps of one compiled call of a single run (:func:`simulate`): between two calls Python
 raises a pending Ctrl-C, so a run of any length stops within one call's time (measured: 0.1 s
 in still air, 0.3 s for von Kármán turbulence at the finest spacing, updated every step). A
-call costs ~0.4 ms more than its steps (numba's dispatch), 0.5 % of 25,000 steps; the paper
-run (13,001 steps) is one call. :func:`call_steps` rounds it down to a whole number of
+call costs 0.4-0.7 ms more than its steps (numba resolving the law's and the air block's
+addresses; measured on a loaded host), under 1 % of 25,000 steps; the paper run (13,001 steps)
+is one call. :func:`call_steps` rounds it down to a whole number of
 ``update_every_steps``: a call must begin at a step where the disturbance block runs, because
 each call starts with the disturbance zero."""
 
