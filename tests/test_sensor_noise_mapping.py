@@ -28,7 +28,8 @@ def measured_minus_truth(scenario, steps):
 
     Uses the sensor block's ``measure`` (what the controller sees) on the packed initial state.
     """
-    from smigc import engine, sensors
+    from smigc import engine
+    from smigc.engine import sensors
     from smigc.sim import pack
 
     packed = pack(scenario, "smigc")

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from smigc import __version__
+from smigc.outputs import atomic
 from smigc.outputs import cli as outputs_cli
 
 
@@ -248,9 +249,9 @@ def _cmd_compare(args) -> int:
     write_figures([(f"{chr(ord('a') + i)}) ", r) for i, r in enumerate(results)], out)
     table = metrics_table(results)
     title = " vs ".join(law_title(r.controller) for r in results)
-    (out / "metrics.md").write_text(f"# {scenario.name}: {title}\n\n" + table)
-    (out / "summary.json").write_text(
-        json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
+    atomic.write_text(out / "metrics.md", f"# {scenario.name}: {title}\n\n" + table)
+    atomic.write_text(
+        out / "summary.json", json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
     )
     outputs_cli.write_requested(args, out)
     print("\n".join(lines))
@@ -288,12 +289,13 @@ def _cmd_montecarlo(args) -> int:
         laws = ("ppg-di", "smigc")
     else:
         laws = (args.controller or base.controller.kind,)
+    campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
+    mc.check_fits(campaign)  # before any compile
     flown = [base.law(spec) for spec in laws]
     if len({law.name for law in flown}) != len(flown):
         raise ValueError(f"--controllers: two of {', '.join(laws)} are the same law")
     _prepare(flown, base, batch=True)
     settle_heap()
-    campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
     for note in notes:
         print(f"smigc: {note}", file=sys.stderr)
@@ -620,3 +622,6 @@ def _main(argv: list[str] | None) -> int:
     except MemoryError:
         print("smigc: error: not enough memory for this run (shorten simulation.duration_s)", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # (montecarlo and envelope say more: where the chunks are)
+        print("smigc: interrupted", file=sys.stderr)
+        return 130

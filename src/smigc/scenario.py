@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig, check_against_run
 from smigc.config_base import Finite, NonNegative, Positive, _Strict, error_text, merge_union_errors
+from smigc.engine.sensors import MIN_SAMPLE_RATE_HZ
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
 from smigc.laws.registry import canonical_name, known_laws, law_class, resolve_law_spec
@@ -202,6 +203,12 @@ class Scenario(_Strict):
             raise ValueError(f"sensors.latency_s: {sens.latency_s} s must be a whole number of steps of {sim.step_s} s")
         if sens.sample_rate_hz is not None:
             plant_hz = 1.0 / sim.step_s
+            if sens.sample_rate_hz < MIN_SAMPLE_RATE_HZ:
+                raise ValueError(
+                    f"sensors.sample_rate_hz: {sens.sample_rate_hz:.6g} Hz is below {MIN_SAMPLE_RATE_HZ:g} Hz: the law "
+                    "must sample at least once a second of flight (the F-16's roll and pitch modes settle within a "
+                    "second and its Dutch roll oscillates at 0.5 Hz; between samples it flies open loop)"
+                )
             if sens.sample_rate_hz > plant_hz * (1 + 1e-9):
                 raise ValueError(
                     f"sensors.sample_rate_hz: {sens.sample_rate_hz} Hz is above the plant's rate ({plant_hz:g} Hz)"
