@@ -368,7 +368,7 @@ def test_an_n_whose_results_cannot_fit_is_refused_before_anything_compiles(tmp_p
     def no_compile(*args, **kwargs):
         raise AssertionError("compiled before refusing --n")
 
-    monkeypatch.setattr(cli, "_prepare", no_compile)
+    monkeypatch.setattr(cli.common, "prepare", no_compile)
     out = tmp_path / "huge"
     assert run("paper-dispersed", "--n", "99999999999999999999", "--out", out) == 2
     line = one_line(capsys.readouterr().err)

@@ -292,9 +292,9 @@ def test_reasons(status, capture, reason):
 
 def test_big_grids_run_in_chunks_and_draw_without_letters(tmp_path, monkeypatch):
     import smigc.outputs.envelope_plots as plots
-    import smigc.studies.envelope as env
+    import smigc.studies.envelope.run as env_run
 
-    monkeypatch.setattr(env, "BIG_GRID_CELLS", 3)
+    monkeypatch.setattr(env_run, "BIG_GRID_CELLS", 3)
     monkeypatch.setattr(plots, "MAX_LETTERED", 2)
     axes = {BEARING_PATH: [0.0, 45.0, 180.0], ELEVATION_PATH: [0.0, 10.0]}
     with pytest.raises(ValueError, match="needs an output folder"):

@@ -47,12 +47,12 @@ def test_held_chunk_frames_equal_the_files_and_are_released(spec, tmp_path):
     original = mc.aggregate
 
     def spy(campaign, out, **kwargs):
-        held.update(mc._IN_PROCESS[str(out)].frames)
+        held.update(mc.held_frames(out))
         return original(campaign, out, **kwargs)
 
     mc.execute(campaign, out, workers=0, threads=2, finish=spy)
     assert sorted(held) == [0, 1, 2]  # every chunk reached the aggregation from memory
-    assert mc._IN_PROCESS == {}  # and nothing is kept afterwards
+    assert mc.in_process_campaigns() == ()  # and nothing is kept afterwards
     for c, frame in held.items():
         pd.testing.assert_frame_equal(frame, pd.read_parquet(out / mc.CHUNK_DIR / f"chunk-{c:06d}.parquet"))
     fresh = pd.read_parquet(out / mc.RESULTS_FILE)
@@ -71,7 +71,7 @@ def test_a_failed_campaign_keeps_no_frames(spec, tmp_path):
 
     with pytest.raises(RuntimeError, match="aggregation failed"):
         mc.execute(campaign, tmp_path / "mc", workers=0, threads=2, finish=fail)
-    assert mc._IN_PROCESS == {}
+    assert mc.in_process_campaigns() == ()
 
 
 def _frame(laws=("smigc",), n=300):
@@ -153,4 +153,3 @@ def test_the_command_called_from_python_leaves_the_collector_alone(tmp_path):
     assert (out / mc.RESULTS_FILE).is_file()
     assert gc.get_freeze_count() == before
     assert gc.isenabled()
-    assert cli._PROCESS is False

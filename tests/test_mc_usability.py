@@ -64,9 +64,9 @@ def test_settling_title_counts_every_member():
 
 
 def test_departures_print_as_a_table():
-    rows = cli._departures_table({"ground": 2, "alpha_out_of_tables": 43})
+    rows = cli.departures_table({"ground": 2, "alpha_out_of_tables": 43})
     assert rows == ["    alpha_out_of_tables      43", "    ground                    2"]
-    assert cli._departures_table({}) == ["    none"]
+    assert cli.departures_table({}) == ["    none"]
 
 
 def _write(tmp_path, text: str):

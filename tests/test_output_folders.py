@@ -138,7 +138,7 @@ def test_montecarlo_default_folder_is_inside_out(deep_cwd, tmp_path, monkeypatch
         seen.append(Path(out))
         return {"by_controller": {}, "wall_time_s": 0.0}
 
-    monkeypatch.setattr(cli, "_prepare", lambda *a, **k: None)
+    monkeypatch.setattr(cli.common, "prepare", lambda *a, **k: None)
     monkeypatch.setattr(mc, "execute", execute)
     for name, folder in [("../../../x", "x-montecarlo"), (str(tmp_path / "escaped"), None)]:
         scenario = _scenario(tmp_path, name)
@@ -172,7 +172,7 @@ def test_envelope_default_folder_is_inside_out(deep_cwd, tmp_path, monkeypatch):
         seen.append(Path(out))
         raise _Stop
 
-    monkeypatch.setattr(cli, "_prepare", lambda *a, **k: None)
+    monkeypatch.setattr(cli.common, "prepare", lambda *a, **k: None)
     monkeypatch.setattr(envelope, "fly_grid", fly_grid)
     scenario = _scenario(tmp_path, "../../../x")
     with pytest.raises(_Stop):

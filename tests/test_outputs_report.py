@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from smigc import cli
-from smigc.outputs import cli as outputs_cli
+from smigc.cli import outputs as outputs_cli
 from smigc.outputs.acmi import write_acmi
 from smigc.outputs.report import STANDARD_COLUMNS, minmax_decimate, write_report
 from smigc.outputs.rundir import read_history, read_run_folder

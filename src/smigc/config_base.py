@@ -21,7 +21,7 @@ Positive = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)]
 
 
-class _Strict(BaseModel):
+class StrictModel(BaseModel):
     """Frozen, unknown keys rejected; numbers strict field by field (see :data:`Finite`)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)

@@ -296,14 +296,14 @@ class Result:
 
     def write_summary(self, path: str | Path) -> None:
         """Write :meth:`summary` as JSON (NaN written as null)."""
-        atomic.write_text(path, json.dumps(_jsonable(self.summary()), indent=2) + "\n")
+        atomic.write_text(path, json.dumps(jsonable(self.summary()), indent=2) + "\n")
 
 
-def _jsonable(obj):
+def jsonable(obj):
     if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
+        return {k: jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, (float, np.floating)):
         return float(obj) if np.isfinite(obj) else None
     if isinstance(obj, np.integer):

@@ -17,7 +17,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig, check_against_run
-from smigc.config_base import Finite, NonNegative, Positive, _Strict, error_text, merge_union_errors
+from smigc.config_base import Finite, NonNegative, Positive, StrictModel, error_text, merge_union_errors
 from smigc.engine.sensors import MIN_SAMPLE_RATE_HZ
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
@@ -28,7 +28,7 @@ MAX_STEPS = 2_000_000
 """Most steps in one run: the history (about 300 bytes a step) then stays under 1 GB."""
 
 
-class ChaserConfig(_Strict):
+class ChaserConfig(StrictModel):
     """The chaser (F-16) starts trimmed in wings-level flight at this point and speed."""
 
     north_m: Finite = -2000.0
@@ -38,7 +38,7 @@ class ChaserConfig(_Strict):
     heading_deg: Finite = 0.0
 
 
-class ManeuverConfig(_Strict):
+class ManeuverConfig(StrictModel):
     """Target manoeuvre: straight, constant turn, or sinusoidal weave (turn rate, deg/s)."""
 
     kind: Literal["straight", "turn", "weave"] = "straight"
@@ -47,7 +47,7 @@ class ManeuverConfig(_Strict):
     period_s: Positive = 20.0
 
 
-class TargetConfig(_Strict):
+class TargetConfig(StrictModel):
     """The target: a point mass at constant speed."""
 
     north_m: Finite = 200.0
@@ -59,7 +59,7 @@ class TargetConfig(_Strict):
     maneuver: ManeuverConfig = ManeuverConfig()
 
 
-class ControllerConfig(_Strict):
+class ControllerConfig(StrictModel):
     """Which law flies the chaser (``kind``), and a ``[controller.<law>]`` table of parameters
     for any law: ``kind`` is a built-in name (``smigc``, ``ppg-di``, ``smigc-sta``), an
     installed entry point's name, ``module:Class`` or ``path/to/file.py:Class``. The tables
@@ -87,7 +87,7 @@ class ControllerConfig(_Strict):
         return dict(self.model_extra or {})
 
 
-class RangeKeeperConfig(_Strict):
+class RangeKeeperConfig(StrictModel):
     """Range keeper (throttle): desired range and the braking profile's constants."""
 
     desired_range_m: Positive = 200.0
@@ -96,7 +96,7 @@ class RangeKeeperConfig(_Strict):
     braking_decel_mps2: Positive = 0.8
 
 
-class GeometryConfig(_Strict):
+class GeometryConfig(StrictModel):
     """Optional initial geometry relative to the chaser; each given field overrides the one
     implied by ``target.north_m/east_m/altitude_m`` (so that Monte Carlo can disperse range,
     LOS bearing and LOS elevation directly).
@@ -110,7 +110,7 @@ class GeometryConfig(_Strict):
     los_elevation_deg: Annotated[float, Field(strict=True, ge=-90.0, le=90.0, allow_inf_nan=False)] | None = None
 
 
-class ModelErrorConfig(_Strict):
+class ModelErrorConfig(StrictModel):
     """The aircraft the chaser really is, relative to the model its controller assumes.
 
     aero_scale multiplies all six aerodynamic coefficients of the plant, control_scale its
@@ -124,7 +124,7 @@ class ModelErrorConfig(_Strict):
     inertia_scale: Positive = 1.0
 
 
-class SensorConfig(_Strict):
+class SensorConfig(StrictModel):
     """1-sigma white noise on the chaser states the controller sees (seeded, reproducible)."""
 
     seed: Annotated[int, Field(strict=True, ge=0, lt=2**52)] = 0
@@ -140,7 +140,7 @@ class SensorConfig(_Strict):
     """The law's (and the throttle's) rate; None: every plant step. Commands are held between samples."""
 
 
-class SimulationConfig(_Strict):
+class SimulationConfig(StrictModel):
     """Fixed-step RK4 settings."""
 
     duration_s: Positive = 130.0
@@ -167,7 +167,7 @@ class SimulationConfig(_Strict):
         return round(self.duration_s / self.step_s)
 
 
-class SiteConfig(_Strict):
+class SiteConfig(StrictModel):
     """Where the flat-earth origin (north = east = altitude = 0) lies on the WGS-84 ellipsoid,
     for exports such as Tacview ACMI. Default: over the Gulf of Mexico, off Eglin AFB, at sea level."""
 
@@ -176,7 +176,7 @@ class SiteConfig(_Strict):
     ground_elevation_m: Annotated[float, Field(ge=-500.0, le=9000.0, allow_inf_nan=False)] = 0.0
 
 
-class Scenario(_Strict):
+class Scenario(StrictModel):
     """A validated engagement scenario (SI units and degrees)."""
 
     name: Annotated[str, Field(strict=True)] = "custom"

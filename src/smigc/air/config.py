@@ -18,7 +18,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from smigc.config_base import Finite, NonNegative, Positive, _Strict
+from smigc.config_base import Finite, NonNegative, Positive, StrictModel
 
 Seed = Annotated[int, Field(ge=0, lt=2**52)]
 
@@ -32,7 +32,7 @@ density. The field is sampled at the c.g. of a 9 m airframe, so a finer field re
 the model represents, while the filter work grows as 1 / spacing (docs/air.md §5)."""
 
 
-class WindConfig(_Strict):
+class WindConfig(StrictModel):
     """Steady wind in the local NED frame, optionally sheared with altitude above the ground.
 
     ``speed_mps`` is the horizontal speed everywhere (``shear = "none"``) or at
@@ -65,7 +65,7 @@ class WindConfig(_Strict):
         return self
 
 
-class TurbulenceConfig(_Strict):
+class TurbulenceConfig(StrictModel):
     """Continuous turbulence: Dryden or von Kármán forming filters (MIL-F-8785C, MIL-HDBK-1797).
 
     Either ``intensity`` (σ and scale lengths from altitude, the standard's low-altitude
@@ -142,7 +142,7 @@ class TurbulenceConfig(_Strict):
         return self.intensity or "light"
 
 
-class GustConfig(_Strict):
+class GustConfig(StrictModel):
     """The MIL-F-8785C discrete gust, a 1−cosine in distance flown through the air.
 
     ``shape = "one-minus-cosine"`` (default): MIL-F-8785C 3.7.3's 1−cosine gust (MATLAB's

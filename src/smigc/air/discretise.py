@@ -45,7 +45,7 @@ def _congruence(F, Q, n, W, Z):
 
 
 @njit(cache=_CACHE, inline="always")
-def _add_congruence(F, Q, n, W, Z):
+def add_congruence(F, Q, n, W, Z):
     """Q ← Q + F Q Fᵀ on the leading n×n blocks (W, Z work)."""
     _congruence(F, Q, n, W, Z)
     for i in range(n):
@@ -64,7 +64,7 @@ def symmetrize(Q, n):
 
 
 @njit(cache=_CACHE, inline="always")
-def _square(F, n, W):
+def square(F, n, W):
     """F ← F F on the leading n×n block (W work)."""
     _matmul(F, F, n, W)
     for i in range(n):
@@ -74,14 +74,14 @@ def _square(F, n, W):
 
 @njit(cache=_CACHE)
 def discretise(A, B, n, dt, Phi, Qd):
-    """Exact zero-order discretisation of dx = A x dt + B dW over ``dt``: see :func:`_discretise`."""
+    """Exact zero-order discretisation of dx = A x dt + B dW over ``dt``: see :func:`discretise_filter`."""
     work = np.empty((4, MAX_ORDER, MAX_ORDER))
     a = np.empty((MAX_TERMS, MAX_ORDER))
-    _discretise(A, B, n, dt, Phi, Qd, work, a)
+    discretise_filter(A, B, n, dt, Phi, Qd, work, a)
 
 
 @njit(cache=_CACHE)
-def _discretise(A, B, n, dt, Phi, Qd, work, a):
+def discretise_filter(A, B, n, dt, Phi, Qd, work, a):
     """Exact zero-order discretisation of dx = A x dt + B dW over ``dt`` (W a unit Wiener process).
 
     Φ = e^{A dt} and Q_d = ∫_0^dt e^{Aτ} B Bᵀ e^{Aᵀτ} dτ (the covariance of the step's noise),
@@ -116,7 +116,7 @@ def _discretise(A, B, n, dt, Phi, Qd, work, a):
 
 @njit(cache=_CACHE, inline="always")
 def _discretise_n(A, B, n, dt, Phi, Qd, work, a):
-    """:func:`_discretise`'s body, inlined once per order so that each copy has constant loop
+    """:func:`discretise_filter`'s body, inlined once per order so that each copy has constant loop
     bounds (unrolled by the compiler: the refreshes' 1x1 to 4x4 products are short)."""
     norm = 0.0
     for j in range(n):
@@ -183,8 +183,8 @@ def _discretise_n(A, B, n, dt, Phi, Qd, work, a):
         for q in range(r + 1, n):
             Qd[q, r] = Qd[r, q]
     for _ in range(squarings):
-        _add_congruence(Phi, Qd, n, W, Z)
-        _square(Phi, n, W)
+        add_congruence(Phi, Qd, n, W, Z)
+        square(Phi, n, W)
     symmetrize(Qd, n)
 
 

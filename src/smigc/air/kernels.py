@@ -63,10 +63,10 @@ from numba import njit
 from smigc.air.discretise import (
     MAX_ORDER,
     MAX_TERMS,
-    _add_congruence,
-    _discretise,
-    _square,
+    add_congruence,
     cholesky_psd,
+    discretise_filter,
+    square,
 )
 from smigc.air.milspec import sigma_length_fps_ft
 from smigc.rng import draw_key, stream_normal
@@ -315,7 +315,7 @@ def _store_chain(state, chain, n, A, B, c_lin, c_ang, dt, mats, a):
             Phi[i, j] = 0.0
             Qd[i, j] = 0.0
             G[i, j] = 0.0
-    _discretise(A, B, n, dt, Phi, Qd, mats[3:], a)
+    discretise_filter(A, B, n, dt, Phi, Qd, mats[3:], a)
     cholesky_psd(Qd, n, G)
     for i in range(MAX_ORDER):
         for j in range(MAX_ORDER):
@@ -472,8 +472,8 @@ def _stationary_start(params, state):
         n = int(state[base + C_ORDER])
         _load_chain(state, base, n, F, P)
         for _ in range(80):
-            _add_congruence(F, P, n, W, Z)
-            _square(F, n, W)
+            add_congruence(F, P, n, W, Z)
+            square(F, n, W)
             biggest = 0.0
             for i in range(n):
                 for j in range(n):

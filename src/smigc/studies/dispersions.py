@@ -42,7 +42,7 @@ class Dispersion:
         return {self.kind: list(self.args)}
 
 
-def _field_exists(path: str) -> bool:
+def field_exists(path: str) -> bool:
     parts = path.split(".")
     if len(parts) >= 2 and parts[0] == "controller" and parts[1] != "kind":
         return _law_field_exists(parts[1], parts[2:])
@@ -103,7 +103,7 @@ def parse_dispersions(table: dict, *, source: str = "dispersions") -> tuple[Disp
     for path in sorted(table):
         spec = table[path]
         where = f"{source}: dispersions.{path}"
-        if path == "name" or not _field_exists(path):
+        if path == "name" or not field_exists(path):
             raise ValueError(f"{where}: unknown parameter (not a field of the scenario){_path_hint(path)}")
         if path == "controller.kind":
             raise ValueError(f"{where}: the law is not dispersed; use --controller or --compare")
@@ -136,7 +136,7 @@ def parse_dispersions(table: dict, *, source: str = "dispersions") -> tuple[Disp
     return tuple(out)
 
 
-def _set_path(data: dict, path: str, value) -> None:
+def set_path(data: dict, path: str, value) -> None:
     node = data
     parts = path.split(".")
     for part in parts[:-1]:
@@ -165,7 +165,7 @@ def sample_member(
     values = {d.path: d.sample(rng) for d in dispersions}
     data = base.model_dump(mode="python")
     for path, value in values.items():
-        _set_path(data, path, value)
+        set_path(data, path, value)
     own_seed = _seed_of(sequence)
     if "sensors.seed" not in values:
         data["sensors"]["seed"] = own_seed
@@ -187,7 +187,7 @@ def check_against(base: Scenario, dispersions: tuple[Dispersion, ...], *, source
         trial = d.args if d.kind == "choice" else (d.args[0],) if d.kind == "normal" else d.args
         for value in trial:
             data = base.model_dump(mode="python")
-            _set_path(data, d.path, value)
+            set_path(data, d.path, value)
             try:
                 scenario_from_dict(data)
             except ValueError as exc:

@@ -413,6 +413,18 @@ Only :func:`execute`'s in-process path registers a folder: a Dask worker keeps n
 the files stay the record (resume reads them)."""
 
 
+def in_process_campaigns() -> tuple[str, ...]:
+    """The output folders of the in-process campaigns running now (empty when none is)."""
+    return tuple(_IN_PROCESS)
+
+
+def held_frames(out) -> dict:
+    """The chunk frames an in-process campaign into ``out`` holds in memory for its aggregation
+    (chunk -> DataFrame; empty when none)."""
+    local = _IN_PROCESS.get(str(out))
+    return dict(local.frames) if local is not None else {}
+
+
 def _chunk_frame(campaign, lo, hi, law, rows, flown):
     import pandas as pd
 
@@ -948,8 +960,8 @@ def aggregate(campaign: Campaign, out: Path, *, wall_time_s: float | None = None
     by_intensity = summarize_by_intensity(campaign, frame)
     if by_intensity is not None:
         summary["by_turbulence_intensity"] = by_intensity
-    from smigc.result import _jsonable
+    from smigc.result import jsonable
 
-    atomic.write_text(out / SUMMARY_FILE, json.dumps(_jsonable(summary), indent=2) + "\n")
+    atomic.write_text(out / SUMMARY_FILE, json.dumps(jsonable(summary), indent=2) + "\n")
     write_campaign_figures(frame, out)
     return summary

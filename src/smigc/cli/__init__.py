@@ -10,8 +10,10 @@ import sys
 from pathlib import Path
 
 from smigc import __version__
+from smigc.cli import common
+from smigc.cli import outputs as outputs_cli
+from smigc.cli.common import law_title, paper_order  # noqa: F401  (public, as in 0.5)
 from smigc.outputs import atomic
-from smigc.outputs import cli as outputs_cli
 
 
 class _Parser(argparse.ArgumentParser):
@@ -83,71 +85,15 @@ def _result_lines(result, out: Path) -> list[str]:
     """What ``run`` prints about one result (settling times that never came read "never")."""
     m = result.metrics
     law = law_title(result.controller)
+    after, fmt = common.after, common.fmt
     return [
         f"{law} on {result.scenario.name!r}: {result.status.label} - {result.message}",
-        f"  LOS < 5 deg {_after(m['los_below_5deg_after_s'])}, < 1 deg {_after(m['los_below_1deg_after_s'])}; "
-        f"range within 10 m of R_d {_after(m['range_within_10m_after_s'])} (min {_fmt(m['min_range_m'], ' m')})",
-        f"  peak alpha {_fmt(m['peak_alpha_deg'], ' deg')}, |beta| {_fmt(m['peak_abs_beta_deg'], ' deg')}, "
-        f"load {_fmt(m['peak_load_factor_g'], ' g')}; simulated in {result.wall_time_s * 1e3:.1f} ms",
+        f"  LOS < 5 deg {after(m['los_below_5deg_after_s'])}, < 1 deg {after(m['los_below_1deg_after_s'])}; "
+        f"range within 10 m of R_d {after(m['range_within_10m_after_s'])} (min {fmt(m['min_range_m'], ' m')})",
+        f"  peak alpha {fmt(m['peak_alpha_deg'], ' deg')}, |beta| {fmt(m['peak_abs_beta_deg'], ' deg')}, "
+        f"load {fmt(m['peak_load_factor_g'], ' g')}; simulated in {result.wall_time_s * 1e3:.1f} ms",
         f"  wrote {out}/",
     ]
-
-
-def _missing(value) -> bool:
-    return value is None or value != value
-
-
-def _fmt(value, unit: str = "") -> str:
-    """A metric to two decimals with its unit, or "n/a" (no unit) when there is none."""
-    return "n/a" if _missing(value) else f"{value:.2f}{unit}"
-
-
-def _after(value) -> str:
-    """A settling time as "after 2.69 s", or "never" when the condition never settled."""
-    return "never" if _missing(value) else f"after {value:.2f} s"
-
-
-def _settling_cell(value) -> str:
-    return "never" if _missing(value) else f"{value:.2f}"
-
-
-def _progress() -> bool:
-    return sys.stderr.isatty()
-
-
-def law_title(name: str) -> str:
-    """How tables and figures name a law (``PPG/DI``, ``SMIGC``; a user's law by its name)."""
-    from smigc.outputs.plots import law_title as title
-
-    return title(name)
-
-
-def _prepare(laws, scenario=None, *, batch: bool = False) -> None:
-    """Compile (or load) the loop, the laws' steps, (in real air) the air model and (for a
-    ``batch``) the loop's batch wrapper before any run, showing the time it takes."""
-    from smigc.engine.compile import compile_with_progress
-    from smigc.sim import pack_air
-
-    air = scenario is not None and pack_air(scenario)[0].size > 1
-    compile_with_progress(laws, air=air, batch=batch)
-
-
-def _split_laws(text: str) -> list[str]:
-    laws = [part.strip() for part in text.split(",") if part.strip()]
-    if not laws:
-        raise ValueError(f"--controllers: expected LAW[,LAW...], got {text!r}")
-    if len(set(laws)) != len(laws):
-        raise ValueError(f"--controllers: a law is named twice in {text!r}")
-    return laws
-
-
-def paper_order(laws: list[str]) -> list[str]:
-    """The laws in the given order, except that PPG/DI comes before SMIGC (the paper's a)/b))."""
-    laws = list(laws)
-    if "ppg-di" in laws and "smigc" in laws and laws.index("smigc") < laws.index("ppg-di"):
-        i, j = laws.index("smigc"), laws.index("ppg-di")
-        laws[i], laws[j] = laws[j], laws[i]
-    return laws
 
 
 def _warn_scenario(scenario) -> None:
@@ -169,8 +115,8 @@ def _cmd_run(args) -> int:
     out = Path(args.out) if args.out else _default_out(scenario, law.name)
     out.mkdir(parents=True, exist_ok=True)
     _warn_scenario(scenario)
-    _prepare([law], scenario)
-    result = simulate(scenario, law, progress=_progress())
+    common.prepare([law], scenario)
+    result = simulate(scenario, law, progress=common.progress())
     _write_run(result, out)
     outputs_cli.write_requested(args, out)
     _print_result(result, out)
@@ -204,7 +150,7 @@ def metrics_table(results) -> str:
         if key is None:
             cells = [r.status.label if title == "status" else str(r.tuning_parameters) for r in results]
         else:
-            fmt = _settling_cell if key.endswith("_after_s") else _fmt
+            fmt = common.settling_cell if key.endswith("_after_s") else common.fmt
             cells = [fmt(r.metrics[key]) for r in results]
         lines.append(f"| {title} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
@@ -215,12 +161,12 @@ def _cmd_compare(args) -> int:
 
     from smigc.outputs.plots import write_figures
     from smigc.outputs.rundir import safe_folder_name
-    from smigc.result import _jsonable
+    from smigc.result import jsonable
     from smigc.scenario import load_scenario
     from smigc.sim import pack, simulate
 
     scenario = load_scenario(args.scenario)
-    specs = paper_order(_split_laws(args.controllers))
+    specs = paper_order(common.split_laws(args.controllers))
     laws = [scenario.law(spec) for spec in specs]
     if len({law.name for law in laws}) != len(laws):
         raise ValueError(f"--controllers: two of {', '.join(specs)} are the same law")
@@ -233,11 +179,11 @@ def _cmd_compare(args) -> int:
     out = Path(args.out) if args.out else _default_out(scenario, "compare")
     out.mkdir(parents=True, exist_ok=True)
     _warn_scenario(scenario)
-    _prepare(laws, scenario)
+    common.prepare(laws, scenario)
     results = []
     lines = []
     for law in laws:
-        result = simulate(scenario, law, progress=_progress())
+        result = simulate(scenario, law, progress=common.progress())
         sub = out / safe_folder_name(law.name)
         sub.mkdir(parents=True, exist_ok=True)
         result.write_csv(sub / "history.csv")
@@ -251,7 +197,7 @@ def _cmd_compare(args) -> int:
     title = " vs ".join(law_title(r.controller) for r in results)
     atomic.write_text(out / "metrics.md", f"# {scenario.name}: {title}\n\n" + table)
     atomic.write_text(
-        out / "summary.json", json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
+        out / "summary.json", json.dumps(jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
     )
     outputs_cli.write_requested(args, out)
     print("\n".join(lines))
@@ -260,7 +206,7 @@ def _cmd_compare(args) -> int:
     return 0
 
 
-def _departures_table(counts: dict, indent: str = "    ") -> list[str]:
+def departures_table(counts: dict, indent: str = "    ") -> list[str]:
     """Departures by reason as aligned rows (largest first), or one "none" row."""
     if not counts:
         return [f"{indent}none"]
@@ -284,7 +230,7 @@ def _cmd_montecarlo(args) -> int:
         raise ValueError(f"--workers must be >= 0, got {args.workers}")
     base, dispersions, notes = mc.read_campaign_spec(args.scenario)
     if args.controllers:
-        laws = tuple(paper_order(_split_laws(args.controllers)))
+        laws = tuple(paper_order(common.split_laws(args.controllers)))
     elif args.compare:
         laws = ("ppg-di", "smigc")
     else:
@@ -294,7 +240,7 @@ def _cmd_montecarlo(args) -> int:
     flown = [base.law(spec) for spec in laws]
     if len({law.name for law in flown}) != len(flown):
         raise ValueError(f"--controllers: two of {', '.join(laws)} are the same law")
-    _prepare(flown, base, batch=True)
+    common.prepare(flown, base, batch=True)
     settle_heap()
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
     for note in notes:
@@ -312,7 +258,7 @@ def _cmd_montecarlo(args) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             resume=args.resume,
-            progress=_progress(),
+            progress=common.progress(),
             report=report,
         )
     except KeyboardInterrupt:
@@ -321,16 +267,16 @@ def _cmd_montecarlo(args) -> int:
     for law, stats in summary["by_controller"].items():
         name = law_title(law)
         p50 = stats["los_below_1deg_after_s"]["p50"]
-        median = "never" if _missing(p50) else f"{p50:.2f} s"
+        median = "never" if common.missing(p50) else f"{p50:.2f} s"
         print(
             f"{name}: {stats['engagements']} engagements, {stats['completed']} completed, "
             f"convergence rate {stats['convergence_rate']:.3f}, median LOS < 1 deg after {median}"
         )
         print("  departures:")
-        print("\n".join(_departures_table(stats["departures_by_reason"])))
+        print("\n".join(departures_table(stats["departures_by_reason"])))
         if stats["not_flown_by_reason"]:
             print("  not flown:")
-            print("\n".join(_departures_table(stats["not_flown_by_reason"])))
+            print("\n".join(departures_table(stats["not_flown_by_reason"])))
     for law, by in (summary.get("by_turbulence_intensity") or {}).items():
         print(f"{law_title(law)} by turbulence intensity:")
         for intensity, stats in by.items():
@@ -378,8 +324,8 @@ def _cmd_replay(args) -> int:
     values, scenario = campaign.member(args.engagement, law)
     if not isinstance(scenario, Scenario):
         raise ValueError(f"engagement {args.engagement} has no valid scenario: {scenario}")
-    _prepare([scenario.law()], scenario)
-    result = simulate(scenario, progress=_progress())
+    common.prepare([scenario.law()], scenario)
+    result = simulate(scenario, progress=common.progress())
     result.seed = mc.engagement_seed(campaign.seed, args.engagement)
     result.extra["engagement"] = args.engagement
     result.extra["sampled"] = values
@@ -541,7 +487,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     outputs_cli.register_subcommands(sub)
 
-    from smigc.studies.envelope import add_envelope_parser  # smigc envelope: capture-region maps
+    from smigc.cli.envelope import add_envelope_parser  # smigc envelope: capture-region maps
 
     add_envelope_parser(sub)
     return parser
