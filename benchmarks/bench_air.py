@@ -1,93 +1,67 @@
-"""Micro-benchmark of the disturbance block: ns per ``smigc.air.kernels.air_step`` in compiled code.
+"""Benchmark sections for the disturbance block (``smigc.air``), in thread CPU time.
 
-``python benchmarks/bench_air.py [--quick]`` prints one row per case (≤ 100 columns):
-the bare loop, everything off, steady wind with log shear, Dryden and von Kármán turbulence (with the angular
-gusts) at a fixed airspeed and altitude, called every 0.02 s as the engine does, the same with the
-airspeed swept ±10 % (more or fewer field samples a call; no refresh: the filters are stepped in
-distance), with a refresh forced every call, and the yardstick of one RK4 step's
-plant work, four ``smigc.f16.kernels.xdot`` calls. Each figure is the best of interleaved
-repeats in thread CPU time (the machine is shared), loop overhead included.
+* ``air_step_ns``: ns per ``smigc.air.kernels.air_step`` in a compiled loop: the bare loop,
+  everything off, steady wind with log shear, a gust, Dryden and von Kármán turbulence (with the
+  angular gusts) at a fixed airspeed and altitude, called every 0.02 s as the engine does, the
+  same with the airspeed swept ±10 % and with a refresh forced every call, against one RK4
+  step's plant work (four ``smigc.f16.kernels.xdot`` calls); docs/air.md section 8.
+* ``real_air_cost``: the paper run through the engine's compiled loop in still air (SMIGC and
+  PPG/DI), steady wind, moderate Dryden and von Kármán: turbulence / still air (goal <= 1.15),
+  the median of the per-round ratios (``harness.paired_ratio``).
+* ``air_breakdown``: where turbulence's cost in a step goes: the same flight without
+  coefficient refreshes, with the block replaced by a replay of its own outputs, the replay
+  scaled by 1e-9 (real air's code paths on a still-air trajectory), and the block called but
+  returning still air (docs/air.md section 8).
 
-:func:`section` returns the same figures as ``harness.Row`` objects for ``benchmarks/run.py``;
-it is not registered here (see the module's last lines for the one-line registration).
+Every figure is the best of interleaved repeats in thread CPU time (the machine is shared),
+loop overhead included.
 """
 
 from __future__ import annotations
 
-import argparse
-import gc
 import math
-import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from numba import njit
 
-HERE = Path(__file__).resolve().parent
-if str(HERE) not in sys.path:
-    sys.path.insert(0, str(HERE))
-
-from harness import Context, Row, Timing, timing_row  # noqa: E402
-from smigc.air import GustConfig, TurbulenceConfig, WindConfig, initial_state, pack  # noqa: E402
-from smigc.air import kernels as ak  # noqa: E402
-from smigc.f16 import kernels as f16  # noqa: E402
-from smigc.f16.tables import packed_tables  # noqa: E402
+from bench_f16 import CHECK_U, CHECK_X, CHECK_XCG, SWEEP_DX, xdot_sweep
+from harness import Context, Row, best_of_interleaved, paired_ratio, register, timing_of, timing_row
+from smigc import engine as E
+from smigc import sim
+from smigc.air import GustConfig, TurbulenceConfig, WindConfig, initial_state, pack
+from smigc.air import kernels as ak
+from smigc.f16.tables import packed_tables
+from smigc.scenario import load_scenario, scenario_from_dict
 
 STEP_S = 0.02
 """The interval between calls: the engine calls the block every 2 plant steps of 0.01 s (at 500 ft/s,
 10 ft flown: one sample of the frozen turbulence field per call at its default spacing)."""
 V_FPS = 500.0
 ALT_FT = 5000.0
-CHECK_X = np.array([500.0, 0.5, -0.2, -1.0, 1.0, -1.0, 0.7, -0.8, 0.9, 1000.0, 900.0, 10000.0, 90.0])
-CHECK_U = np.array([0.9, 20.0, -15.0, -20.0])
 
 
 @njit(cache=False)
-def _air_loop(params, state, m, sweep, flown):
+def _air_loop(params, state, m, sweep, flown, call):
     """``m`` air_step calls at 500 ft/s, 5000 ft (airspeed swept ±sweep over 2000 calls); checksum.
+    Without ``call``, the same loop with the block's output replaced by a stand-in (the baseline).
 
     ``flown`` (1,) carries the distance (ft) from one call of this loop to the next, as the
     block's state carries its field samples: the repeats fly on.
     """
-    out = np.empty(ak.AIR_OUT_SIZE)
+    out = np.zeros(ak.AIR_OUT_SIZE)
     acc = 0.0
     d = flown[0]
     for k in range(m):
         v = V_FPS * (1.0 + sweep * math.sin(k * (2.0 * math.pi / 2000.0)))
-        ak.air_step(params, state, k, k * STEP_S, ALT_FT, v, d, out)
+        if call:
+            ak.air_step(params, state, k, k * STEP_S, ALT_FT, v, d, out)
+        else:
+            out[0] = v * params[ak.P_ON] + state[0]
         d += v * STEP_S
         for i in range(ak.AIR_OUT_SIZE):
             acc += out[i]
     flown[0] = d
-    return acc
-
-
-@njit(cache=False)
-def _bare_loop(params, state, m, sweep):
-    """:func:`_air_loop` without the call (the same airspeed and checksum arithmetic)."""
-    out = np.zeros(ak.AIR_OUT_SIZE)
-    acc = 0.0
-    for k in range(m):
-        v = V_FPS * (1.0 + sweep * math.sin(k * (2.0 * math.pi / 2000.0)))
-        out[0] = v * params[ak.P_ON] + state[0]
-        for i in range(ak.AIR_OUT_SIZE):
-            acc += out[i]
-    return acc
-
-
-@njit(cache=False)
-def _plant_loop(x0, u, T, m):
-    """``m`` times four xdot calls (the plant evaluations of one RK4 step); checksum."""
-    x = x0.copy()
-    xd = np.zeros(13)
-    acc = 0.0
-    for i in range(m):
-        for _ in range(4):
-            x[1] = x0[1] + 1e-3 * (i & 255) / 255.0
-            f16.xdot(x, u, 0.35, T, xd)
-            acc += xd[0]
     return acc
 
 
@@ -110,116 +84,60 @@ def _cases() -> dict[str, tuple[np.ndarray, float]]:
     }
 
 
-def _cpu_samples_interleaved(fns, repeats: int) -> dict[str, list[float]]:
-    """Thread CPU seconds of each ``fn()``: one warm-up each, then ``repeats`` round-robin rounds.
-
-    The machine is shared: wall-clock repeats include the time the thread waits for a core,
-    CPU time does not. Round r of every case runs back to back, within ~0.1 s.
-    """
-    for fn in fns.values():
-        fn()
-    samples = {k: [] for k in fns}
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        for _ in range(repeats):
-            for k, fn in fns.items():
-                t0 = time.thread_time()
-                fn()
-                samples[k].append(time.thread_time() - t0)
-    finally:
-        if was_enabled:
-            gc.enable()
-    return samples
-
-
-def _timing(samples: list[float]) -> Timing:
-    """Best and median of one case's samples (seconds per call)."""
-    return Timing(min(samples), statistics.median(samples), len(samples), 1)
-
-
-def _best_cpu_interleaved(fns, repeats: int) -> dict[str, Timing]:
-    """Like ``harness.best_of_interleaved`` (one warm-up, round-robin repeats) on the thread's CPU time."""
-    return {k: _timing(v) for k, v in _cpu_samples_interleaved(fns, repeats).items()}
-
-
-def paired_ratio(samples: list[float], reference: list[float]) -> tuple[float, float, float]:
-    """Median and quartiles of the per-round ratios ``samples[r] / reference[r]``.
-
-    This host's cores change speed by up to 1.6x for seconds to minutes at a time, so the
-    best of each case may come from different phases. Two cases timed in the same round run
-    in the same phase, and the median of their ratios over the rounds does not depend on
-    which phases the rounds met.
-    """
-    q = statistics.quantiles([a / b for a, b in zip(samples, reference, strict=True)], n=4)
-    return q[1], q[0], q[2]
-
-
-def measure(quick: bool = False) -> list[tuple[str, Timing, float]]:
-    """(case, seconds per step, refreshes per 1000 steps) for every case, the plant yardstick last."""
-    m = 20_000 if quick else 200_000
-    repeats = 3 if quick else 7
+@register("air_step_ns", "ns per smigc.air air_step, turbulence on/off, against the RK4 plant")
+def air_step_ns(ctx: Context) -> list[Row]:
+    """ns per air_step (off, wind, Dryden, von Kármán, refreshes) against one RK4 step's plant work."""
+    m = ctx.pick(200_000, 20_000)
+    repeats = ctx.pick(7, 3)
     T = packed_tables()
     fns = {}
     states = {}
     for name, (params, sweep) in _cases().items():
         states[name] = initial_state(params)
-        _air_loop(params, initial_state(params), 10, sweep, np.zeros(1))  # compile
         flown = np.zeros(1)
-        fns[name] = lambda p=params, s=sweep, n=name, f=flown: _air_loop(p, states[n], m, s, f)
+        fns[name] = lambda p=params, s=sweep, n=name, f=flown: _air_loop(p, states[n], m, s, f, True)
     off = pack(None, None, None, STEP_S)
-    off_state = initial_state(off)
-    _bare_loop(off, off_state, 10, 0.0)
-    fns["loop alone, no air_step (baseline)"] = lambda: _bare_loop(off, off_state, m, 0.0)
-    _plant_loop(CHECK_X, CHECK_U, T, 10)
+    off_state, off_flown = initial_state(off), np.zeros(1)
+    fns["loop alone, no air_step (baseline)"] = lambda: _air_loop(off, off_state, m, 0.0, off_flown, False)
     m_plant = m // 4
-    fns["plant: 4 x f16 xdot (one RK4 step)"] = lambda: _plant_loop(CHECK_X, CHECK_U, T, m_plant)
-    times = _best_cpu_interleaved(fns, repeats)
+    fns["plant: 4 x f16 xdot (one RK4 step)"] = lambda: [
+        xdot_sweep(CHECK_X, SWEEP_DX, CHECK_U, CHECK_XCG, T, m_plant) for _ in range(4)
+    ]
+    times = best_of_interleaved(fns, repeats, clock=time.thread_time)
+    plant = times["plant: 4 x f16 xdot (one RK4 step)"].best / m_plant
     rows = []
     for name, t in times.items():
         per = m_plant if name.startswith("plant") else m
         steps = (repeats + 1) * m  # one warm-up call and the repeats, all on the same state
-        refreshes = states[name][ak.S_REFRESHES] * 1000.0 / steps if name in states else float("nan")
-        rows.append((name, Timing(t.best / per, t.median / per, t.repeats, per), refreshes))
+        note = f"{states[name][ak.S_REFRESHES] * 1000.0 / steps:.2f} refreshes / 1000 calls" if name in states else ""
+        t = timing_of([x / per for x in t.samples], per)
+        rows.append(
+            timing_row(
+                "air_step_ns",
+                name,
+                t,
+                1e9,
+                "ns/step",
+                ratio=t.best / plant,
+                ratio_desc="/ 4 xdot (RK4 plant)",
+                note=note,
+            )
+        )
     return rows
-
-
-def run(quick: bool = False) -> list[tuple[str, Timing, float]]:
-    """Measure and print the table (rows ≤ 100 columns); returns the rows."""
-    rows = measure(quick)
-    plant = rows[-1][1].best
-    print(f"{'air_step case':<38} {'best ns':>9} {'median ns':>10} {'/ RK4 plant':>11} {'refresh/1k':>11}")
-    for name, t, refreshes in rows:
-        ref = "" if math.isnan(refreshes) else f"{refreshes:.2f}"
-        print(f"{name:<38} {t.best * 1e9:>9.1f} {t.median * 1e9:>10.1f} {t.best / plant:>11.3f} {ref:>11}")
-    return rows
-
-
-def section(ctx: Context) -> list[Row]:
-    """ns per air_step (off, wind, Dryden, von Kármán, refreshes) against one RK4 step's plant work."""
-    rows = measure(ctx.quick)
-    plant = rows[-1][1].best
-    return [
-        timing_row("air_step_ns", name, t, 1e9, "ns/step", ratio=t.best / plant, ratio_desc="/ 4 xdot (RK4 plant)")
-        for name, t, _ in rows
-    ]
 
 
 def _paper_scenarios() -> dict:
     """The paper scenario in still air, in steady wind, and in moderate Dryden and von Kármán
     turbulence (defaults otherwise: rotary gusts on, the block every 2 steps)."""
-    from smigc.scenario import load_scenario
-
     paper = load_scenario("paper")
     data = paper.model_dump(mode="json")
 
     def variant(**sections):
-        from smigc.scenario import scenario_from_dict
-
         return scenario_from_dict({**data, **sections})
 
     return {
         "still air": paper,
+        "still air, PPG/DI": paper.with_controller("ppg-di"),
         "steady wind 10 m/s": variant(wind={"speed_mps": 10.0, "from_deg": 30.0}),
         "Dryden, moderate": variant(turbulence={"model": "dryden", "intensity": "moderate", "seed": 1}),
         "von Karman, moderate": variant(turbulence={"model": "von-karman", "intensity": "moderate", "seed": 1}),
@@ -233,9 +151,6 @@ def fly_loop(scenario, air_fn=None, air_state=None, refresh_tolerance=None):
     ``air_fn`` defaults to the block the scenario needs, ``air_state`` to its initial state;
     ``refresh_tolerance`` overrides the turbulence's.
     """
-    from smigc import engine as E
-    from smigc import sim
-
     packed = sim.pack(scenario)
     law = packed.controller
     sim.ensure_compiled(law)
@@ -256,54 +171,101 @@ def fly_loop(scenario, air_fn=None, air_state=None, refresh_tolerance=None):
     return time.thread_time() - t0, AS
 
 
-def real_air_cost(ctx: Context) -> list[Row]:
-    """The paper run (130 s, SMIGC, history off) per case through the engine's compiled loop,
-    thread CPU time, interleaved rounds: what turbulence costs a step (issue goal: <= 1.15 x
-    still air). The goal's figure is the median of the per-round ratios (:func:`paired_ratio`)."""
-    cases = _paper_scenarios()
-    fns = {name: (lambda sc=sc: fly_loop(sc)) for name, sc in cases.items()}
-    samples = _cpu_samples_interleaved(fns, ctx.pick(40, 8))
-    still = samples["still air"]
-    steps = cases["still air"].simulation.n_steps
+def _against_still_air(sec: str, cases: dict, rounds: int) -> list[Row]:
+    """Every case (:func:`fly_loop`'s arguments) flown in ``rounds`` interleaved rounds, thread
+    CPU: a row each, its ratio to the case ``still air`` the median of the per-round ratios
+    (:func:`harness.paired_ratio`), their quartiles in ``extra``."""
+    fns = {name: (lambda c=case: fly_loop(*c)[0]) for name, case in cases.items()}
+    times = best_of_interleaved(fns, rounds, self_timed=True)
+    still = times["still air"].samples
+    steps = cases["still air"][0].simulation.n_steps
     rows = []
-    for name, ts in samples.items():
-        timing = _timing(ts)
-        ratio, lo, hi = paired_ratio(ts, still)
+    for name, timing in times.items():
+        ratio, lo, hi = paired_ratio(timing.samples, still)
         rows.append(
             timing_row(
-                "real_air_cost",
+                sec,
                 f"paper run, {name} (thread CPU)",
                 timing,
                 1e3,
                 "ms/run",
                 ratio=ratio,
-                ratio_desc="/ still air, median of rounds",
+                ratio_desc="/ still air (SMIGC), median of rounds",
                 note=f"{(ratio - 1.0) * min(still) / steps * 1e9:+.0f} ns per step against still air",
+                extra={"quartiles": (lo, hi), "best_over_best": min(timing.samples) / min(still)},
             )
         )
+    return rows
+
+
+@register("real_air_cost", "paper run in wind and Dryden / von Karman turbulence vs still air (<= 1.15)")
+def real_air_cost(ctx: Context) -> list[Row]:
+    """The paper run (130 s, SMIGC unless named, history off) per case through the engine's
+    compiled loop, thread CPU time, interleaved rounds: what turbulence costs a step (issue goal:
+    <= 1.15 x still air, the median of the per-round ratios)."""
+    rounds = ctx.pick(40, 8)
+    cases = _paper_scenarios()
+    measured = _against_still_air("real_air_cost", {k: (sc,) for k, sc in cases.items()}, rounds)
+    rows = []
+    for name, row in zip(cases, measured, strict=True):
+        rows.append(row)
         if name.startswith(("Dryden", "von")):
+            lo, hi = row.extra["quartiles"]
             rows.append(
                 Row(
                     "real_air_cost",
                     f"  {name} / still air (the goal)",
-                    ratio,
+                    row.ratio,
                     "x",
-                    repeats=len(ts),
+                    repeats=rounds,
                     target=1.15,
-                    note=(
-                        f"median of {len(ts)} per-round ratios (quartiles {lo:.3f}-{hi:.3f}); "
-                        f"best / best {min(ts) / min(still):.3f}"
-                    ),
+                    note=f"median of {rounds} per-round ratios (quartiles {lo:.3f}-{hi:.3f}); "
+                    f"best / best {row.extra['best_over_best']:.3f}",
                 )
             )
     return rows
 
 
-# To add this section to ``benchmarks/run.py`` (which imports every bench_*.py), uncomment:
-# from harness import register
-# register("air_step_ns", "ns per smigc.air air_step, turbulence on/off, against the RK4 plant")(section)
+def _replay_and_record():
+    """Two air blocks, compiled when air_breakdown runs: a replay of the outputs the other, the
+    real block, recorded after its state in AS (9 per update)."""
 
-if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true")
-    run(ap.parse_args().quick)
+    @njit(E.AIR_SIGNATURE, cache=False)
+    def replay(AP, AS, k, t, alt, v, d, out):
+        for i in range(ak.AIR_OUT_SIZE):
+            out[i] = AS[k * ak.AIR_OUT_SIZE + i]
+        return 0
+
+    @njit(E.AIR_SIGNATURE, cache=False)
+    def record(AP, AS, k, t, alt, v, d, out):
+        ak.air_step(AP, AS[: ak.S_SIZE], k, t, alt, v, d, out)
+        base = ak.S_SIZE + k * ak.AIR_OUT_SIZE
+        for i in range(ak.AIR_OUT_SIZE):
+            AS[base + i] = out[i]
+        return 0
+
+    return replay, record
+
+
+@register("air_breakdown", "where turbulence's cost in the paper run goes: refreshes, the block, the flight")
+def air_breakdown(ctx: Context) -> list[Row]:
+    """The paper run (SMIGC, history off) in moderate Dryden and von Kármán turbulence as shipped,
+    without refreshes, with the block replayed, the replay x 1e-9 and the block returning still air,
+    each against still air (median of the per-round ratios, thread CPU). Not a goal check."""
+    paper = load_scenario("paper")
+    data = paper.model_dump(mode="json")
+    still_fn, block_fn = E.air_kernel(False), E.air_kernel(True)
+    _replay, _record = _replay_and_record()
+    cases = {"still air": (paper, still_fn, sim.pack(paper).air_state, None)}
+    for label, model in (("Dryden", "dryden"), ("von Karman", "von-karman")):
+        sc = scenario_from_dict({**data, "turbulence": {"model": model, "intensity": "moderate", "seed": 1}})
+        AS0 = sim.pack(sc).air_state
+        _, recorded = fly_loop(
+            sc, _record, np.concatenate([AS0, np.zeros((sc.simulation.n_steps + 1) * ak.AIR_OUT_SIZE)])
+        )
+        cases[f"{label}, as shipped"] = (sc, block_fn, AS0, None)
+        cases[f"{label}, no refreshes"] = (sc, block_fn, AS0, 1e9)
+        cases[f"{label}, block replayed"] = (sc, _replay, recorded[ak.S_SIZE :].copy(), None)
+        cases[f"{label}, replay x 1e-9"] = (sc, _replay, recorded[ak.S_SIZE :] * 1e-9, None)
+        cases[f"{label}, block called, still air"] = (sc, still_fn, AS0, None)
+    return _against_still_air("air_breakdown", cases, ctx.pick(20, 4))

@@ -20,7 +20,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import bench_sim  # noqa: F401  (imported first: its sections come before this one in the table)
 from harness import Context, Row, register
 from smigc import montecarlo as mc
 
@@ -63,26 +62,16 @@ def _make_timed_run_chunk():
                 batch.run([s])
             m._bench_warm = True
             warm = time.perf_counter() - t0
-        start = time.time()
-        cpu0 = time.process_time()
-        result = run_chunk(campaign_json, c, out_dir, threads)
-        cpu = time.process_time() - cpu0
-        end = time.time()
         import numba
 
-        rec = {
-            "chunk": c,
-            "start": start,
-            "end": end,
-            "warm_s": warm,
-            "cpu_s": cpu,
-            "pid": os.getpid(),
-            "malloc_trim": os.environ.get("MALLOC_TRIM_THRESHOLD_"),
-            "numba_threads": numba.get_num_threads(),
-        }
+        start, cpu0 = time.time(), time.process_time()
+        result = run_chunk(campaign_json, c, out_dir, threads)
+        cpu, end = time.process_time() - cpu0, time.time()
+        trim, pid, n_threads = os.environ.get("MALLOC_TRIM_THRESHOLD_"), os.getpid(), numba.get_num_threads()
+        rec = {"start": start, "end": end, "warm_s": warm, "cpu_s": cpu, "pid": pid, "malloc_trim": trim}
         d = Path(out_dir) / "bench-timing"  # = TIMING_DIR
         d.mkdir(exist_ok=True)
-        (d / f"{c}.json").write_text(json.dumps(rec))
+        (d / f"{c}.json").write_text(json.dumps({**rec, "numba_threads": n_threads}))
         return result
 
     return timed_run_chunk
@@ -122,10 +111,8 @@ def _run(campaign: mc.Campaign, workers: int, trim: str) -> dict:
         "pids": len({r["pid"] for r in recs}),
         "malloc": sorted({str(r["malloc_trim"]) for r in recs}),
         "threads": sorted({r["numba_threads"] for r in recs}),
-        "busy": sum(r["end"] - r["start"] for r in recs),
         # CPU time / (wall x threads) of each chunk: < 1 when the chunk had to share its core(s)
         "cpu_share": [r["cpu_s"] / ((r["end"] - r["start"]) * r["numba_threads"]) for r in recs],
-        "completed": summary["by_controller"][campaign.controllers[0]]["completed"],
     }
 
 
@@ -143,12 +130,7 @@ def workers_scaling(ctx: Context) -> list[Row]:
     eng_s = base.simulation.n_steps * base.simulation.step_s
     ours = mc.DASK_MALLOC_TRIM_THRESHOLD
     env0 = os.environ.get(TRIM_ENV)
-    configs = {
-        "w1": (1, ours),
-        "w2": (2, ours),
-        "w2_dask_trim": (2, DASK_DEFAULT_TRIM),
-        "w0": (0, ours),
-    }
+    configs = {"w1": (1, ours), "w2": (2, ours), "w2_dask_trim": (2, DASK_DEFAULT_TRIM), "w0": (0, ours)}
     runs: dict[str, list[dict]] = {k: [] for k in configs}
     for _ in range(ctx.pick(2, 1)):  # round-robin over the configurations
         for key, (workers, trim) in configs.items():

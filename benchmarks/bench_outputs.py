@@ -3,21 +3,18 @@ run's animation at 10 fps (goal <= 60 s on 2 cores)."""
 
 from __future__ import annotations
 
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from harness import Context, Row, best_of, register, timing_row
+from harness import Context, Row, best_of, register, run_child, timing_row
 
 
 def _folder(ctx: Context, command: str) -> Path:
     def make():
         out = Path(tempfile.mkdtemp(prefix=f"bench-outputs-{command}-")) / command
-        subprocess.run(
-            [sys.executable, "-m", "smigc", command, "paper", "--out", str(out)], check=True, capture_output=True
-        )
+        run_child([sys.executable, "-m", "smigc", command, "paper", "--out", str(out)])
         return out
 
     return ctx.shared(f"outputs-{command}", make)
@@ -41,7 +38,7 @@ def outputs(ctx: Context) -> list[Row]:
     t = best_of(both, ctx.pick(5, 2))
     rows = [timing_row(sec, "read + ACMI + report, 130 s compare, in-process", t, 1.0, "s", target=3.0)]
     cmd = [sys.executable, "-m", "smigc", "report", str(cmp_dir), "--acmi"]
-    t = best_of(lambda: subprocess.run(cmd, check=True, capture_output=True), ctx.pick(3, 1), warmup=0)
+    t = best_of(lambda: run_child(cmd), ctx.pick(3, 1), warmup=0)
     rows.append(
         timing_row(
             sec,

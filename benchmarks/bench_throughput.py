@@ -2,8 +2,7 @@
 
 * ``kernel_rate``: :func:`smigc.batch.run` on N = 10,000 dispersed ``paper-dispersed``
   members, histories off, 2 threads, for SMIGC and PPG/DI: engagement-seconds per wall
-  second (goal >= 21,700) and as a multiple of one JSBSim process (the ``jsbsim`` section's
-  bare F-16 at 100 Hz, measured once per run).
+  second (goal >= 21,700) and as a multiple of one JSBSim process.
 * ``end_to_end``: ``smigc montecarlo paper-dispersed --n N`` as a fresh process (compiled
   code cached, default workers), N = 2,000 (goal <= 12 s) and 10,000 (goal <= 60 s): wall
   time, engagement-s per s and the multiple of one JSBSim process.
@@ -11,6 +10,12 @@
   results JSON and drawn as ``benchmarks/scaling.png`` (log N); and the resident memory per
   engagement of a 100,000-engagement batch without histories (goal <= 1 kB), measured in a
   fresh process (``memory_probe.py``).
+* ``jsbsim``: JSBSim's bare F-16 for 130 s at 100 Hz, simulated seconds per wall second,
+  against one smigc paper run and the batch (skipped when ``jsbsim`` cannot be imported).
+
+The host's speed drifts by tens of percent within minutes, and not alike for every program,
+so each throughput figure is bracketed by two JSBSim measurements (:func:`jsbsim_bracket`)
+and its ratio taken against their mean; ``run.py`` prints the drift over the run.
 
 ``--max-n N`` caps the flown batch sizes of these sections (a shared machine; the memory
 probe, 2-s flights, keeps its N); ``--quick`` flies smaller batches. Members up to 10,000
@@ -24,9 +29,7 @@ from __future__ import annotations
 import json
 import math
 import os
-import resource
 import statistics
-import subprocess
 import sys
 import tempfile
 import textwrap
@@ -35,21 +38,23 @@ from pathlib import Path
 
 import numba
 
-import bench_sim  # noqa: F401  (imported first: its sections come before these in the table)
-from bench_sim import (
-    BRACKET_ROUNDS,
+from harness import (
+    Context,
     CpuMeter,
-    _engagement_s,
-    _Probe,
-    _probed,
+    Row,
+    best_of,
     dispersed_members,
-    jsbsim_bracket,
-    jsbsim_cpu_reference,
-    jsbsim_reference,
+    engagement_s,
+    git,
+    loadavg,
+    register,
+    run_child,
+    smigc_cmd,
 )
-from harness import Context, Row, register
-from memory_probe import LazyMembers, RssSampler
+from memory_probe import LazyMembers
 from smigc import batch as B
+from smigc.scenario import load_scenario
+from smigc.sim import simulate
 
 HERE = Path(__file__).resolve().parent
 
@@ -61,9 +66,8 @@ E2E_GOAL_S = {2_000: 12.0, 10_000: 60.0}
 SCALING_N = (100, 300, 1_000, 3_000, 10_000, 30_000, 100_000)
 SCALING_N_QUICK = (100, 300, 1_000)
 ONE_THREAD_MAX_N = 3_000
-"""The 1-thread curve stops here in a full run: above a few thousand engagements the per-core
-rate is flat (the chunks are many and even), and 10,000 engagements on one core take 2 min
-at the goal rate, 100,000 take 20 min, on a machine shared with other work."""
+"""The 1-thread curve stops here in a full run: above it the per-core rate is flat, and 100,000
+engagements on one core would take 20 min at the goal rate."""
 LIST_MAX_N = 10_000
 """Up to this N the members are the run's shared list; above, a LazyMembers sequence."""
 MEMORY_GOAL_B = 1024.0
@@ -74,60 +78,142 @@ RATIO_GOAL = 25.0
 the JSBSim process measured right before and right after the figure (:func:`_vs_jsbsim`)."""
 
 
-def _git_head() -> str:
+# --------------------------------------------------------------------------------------
+# JSBSim: one process's rate, the reference of every ratio
+# --------------------------------------------------------------------------------------
+
+FT_PER_M = 1.0 / 0.3048
+JSBSIM_S = 130.0
+JSBSIM_DT = 0.01
+BRACKET_ROUNDS = 5
+"""JSBSim flights per measurement (best of): 130 s at 100 Hz, 0.13-0.25 s each."""
+
+
+def _jsbsim_fdm(jsbsim):
+    """JSBSim's F-16 at the paper chaser's initial condition, engine running, 100 Hz."""
+    jsbsim.FGJSBBase().debug_lvl = 0  # no banner / console chatter on stdout
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model("f16")
+    fdm["ic/h-sl-ft"] = 524.0 * FT_PER_M
+    fdm["ic/vt-fps"] = 154.0 * FT_PER_M
+    fdm["ic/psi-true-deg"] = 0.0
+    fdm["propulsion/set-running"] = -1
+    fdm.set_dt(JSBSIM_DT)
+    return fdm
+
+
+def _jsbsim_flight(fdm) -> tuple[float, float, bool]:
+    """One flight of 130 s from the trimmed initial condition: (wall s, CPU s, trimmed)."""
+    fdm.run_ic()
     try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True)
-        return out.stdout.strip() or "?"
-    except OSError:
-        return "?"
+        fdm["simulation/do_simple_trim"] = 1
+        trimmed = True
+    except Exception:  # trim failure: fly from the untrimmed IC
+        trimmed = False
+    c0, t0 = time.process_time(), time.perf_counter()
+    for _ in range(round(JSBSIM_S / JSBSIM_DT)):
+        fdm.run()
+    return time.perf_counter() - t0, time.process_time() - c0, trimmed
+
+
+def jsbsim_rates(ctx: Context) -> dict | None:
+    """JSBSim's bare F-16 for 130 s at 100 Hz, measured once per run (cached in ``ctx``): the
+    reference of one JSBSim process. None when the ``jsbsim`` package cannot be imported
+    (``ctx.cache['jsbsim_error']`` says why)."""
+    if "jsbsim" in ctx.cache:
+        return ctx.cache["jsbsim"]
+    try:
+        import jsbsim
+    except ImportError as exc:
+        ctx.cache["jsbsim"] = None
+        ctx.cache["jsbsim_error"] = str(exc)
+        return None
+    fdm = ctx.cache["jsbsim_fdm"] = _jsbsim_fdm(jsbsim)
+    flights = [_jsbsim_flight(fdm) for _ in range(BRACKET_ROUNDS)]
+    walls = [w for w, _, _ in flights]
+    res = {
+        "version": jsbsim.__version__,
+        "walls": walls,
+        "rate": {"100": JSBSIM_S / min(walls)},
+        "median_rate": JSBSIM_S / statistics.median(walls),
+        "cpu_rate": {"100": JSBSIM_S / min(c for _, c, _ in flights)},
+        "trimmed": flights[-1][2],
+        "end": (fdm["position/h-sl-ft"] / FT_PER_M, fdm["velocities/vt-fps"] / FT_PER_M),
+    }
+    ctx.cache["jsbsim"] = res
+    return res
+
+
+def jsbsim_bracket(ctx: Context, label: str) -> float | None:
+    """JSBSim's rate (sim-s per wall s, best of BRACKET_ROUNDS flights) measured *now*, for a
+    ratio against a figure measured right before or after it; kept in
+    ``ctx.cache['jsbsim_brackets']`` as (label, seconds since the first, rate), the run's
+    record of the drift. None without the ``jsbsim`` package."""
+    if jsbsim_rates(ctx) is None:
+        return None
+    rate = JSBSIM_S / min(_jsbsim_flight(ctx.cache["jsbsim_fdm"])[0] for _ in range(BRACKET_ROUNDS))
+    t0 = ctx.cache.setdefault("jsbsim_bracket_t0", time.perf_counter())
+    ctx.cache.setdefault("jsbsim_brackets", []).append((label, time.perf_counter() - t0, rate))
+    return rate
+
+
+def jsbsim_cpu_reference(ctx: Context) -> float | None:
+    """Sim-s per CPU second of one JSBSim process (F-16, 100 Hz): the load-robust reference."""
+    j = jsbsim_rates(ctx)
+    return None if j is None else j["cpu_rate"]["100"]
+
+
+def jsbsim_reference(ctx: Context) -> tuple[float | None, str]:
+    """(sim-s per wall s of one JSBSim process, F-16 at 100 Hz; a description) for ratios,
+    or (None, why) without jsbsim."""
+    j = jsbsim_rates(ctx)
+    if j is None:
+        return None, f"jsbsim unavailable ({ctx.cache.get('jsbsim_error')})"
+    rate = j["rate"]["100"]
+    return rate, f"one JSBSim {j['version']} process (bare F-16, 100 Hz, this run): {rate:,.0f} sim-s/s"
+
+
+# --------------------------------------------------------------------------------------
+# kernel points: batch.run, timed, shared by the sections
+# --------------------------------------------------------------------------------------
 
 
 def max_threads() -> int:
     return max(1, min(2, numba.config.NUMBA_NUM_THREADS))
 
 
-def _members(ctx: Context, n: int):
-    if n <= LIST_MAX_N:
-        return dispersed_members(ctx, n), "list"
-    return LazyMembers(n, ctx.seed), "sampled on demand"
+def _timed_batch(scen, law: str) -> dict:
+    """``batch.run`` of ``scen`` with ``law``, histories off: wall, CPU (all threads), early stops."""
+    with CpuMeter() as meter:
+        res = B.run(scen, controller=law, histories=False)
+    return {
+        "wall_s": meter.wall,
+        "cpu_s": meter.cpu,
+        "stopped": int(sum(1 for s in res.status if int(s) != 0)),
+        "not_flown": len(res.errors),
+        "cpu_note": meter.describe(B.threads()),
+    }
 
 
 def kernel_point(ctx: Context, n: int, threads: int, law: str = "smigc", repeats: int = 1) -> dict:
     """``batch.run`` of ``n`` dispersed members with law ``law`` on ``threads`` numba threads,
-    histories off: best of ``repeats``; cached per run (sections share the points)."""
+    histories off, between two JSBSim brackets: best of ``repeats``; cached per run (sections
+    share the points)."""
     points = ctx.cache.setdefault("kernel_points", {})
     key = (law, n, threads)
     if key in points and points[key]["repeats"] >= repeats:
         return points[key]
-    scen, kind = _members(ctx, n)
-    eng_s = n * _engagement_s(scen[0])
+    scen, kind = (
+        (dispersed_members(ctx, n), "list") if n <= LIST_MAX_N else (LazyMembers(n, ctx.seed), "sampled on demand")
+    )
+    eng_s = n * engagement_s(scen[0])
     saved = numba.get_num_threads()
     numba.set_num_threads(threads)
-    runs = []
     try:
         B.run([scen[0]], controller=law)  # loads the cached compiled code
         before = jsbsim_bracket(ctx, f"before {law} N={n} {threads}t")
-        for _ in range(repeats):
-            probe = _Probe()
-            with _probed(probe), CpuMeter() as meter, RssSampler(0.05) as rss:
-                t0 = time.perf_counter()
-                res = B.run(scen, controller=law, histories=False)
-                wall = time.perf_counter() - t0
-            runs.append(
-                {
-                    "wall_s": wall,
-                    "cpu_s": meter.cpu,
-                    "others_cores": meter.others_cores,
-                    "steal_cores": meter.steal_cores,
-                    "compiled_s": probe.run_s,
-                    "pack_s": probe.pack_s,
-                    "stopped": probe.stopped,
-                    "not_flown": len(res.errors),
-                    "rss_growth_b": rss.growth,
-                    "cpu_note": meter.describe(threads),
-                }
-            )
-            del res
+        runs = [_timed_batch(scen, law) for _ in range(repeats)]
         after = jsbsim_bracket(ctx, f"after {law} N={n} {threads}t")
     finally:
         numba.set_num_threads(saved)
@@ -193,11 +279,11 @@ def _ratio_row(ctx: Context, sec: str, label: str, rate: float, bracket) -> Row 
     )
 
 
-def _point_note(p: dict) -> str:
+def _point_note(p: dict, ref_cpu: float | None = None) -> str:
+    vs = f" = {p['cpu_rate'] / ref_cpu:.1f}x one JSBSim process per CPU-s" if ref_cpu else ""
     return (
-        f"per CPU-s {p['eng_s'] / p['cpu_s']:,.0f} eng-s; "
-        f"wall {p['wall_s']:.3g} s for {p['n']:,} x {p['eng_s'] / p['n']:.0f} s; compiled flight "
-        f"{p['compiled_s'] / p['wall_s']:.0%} of it, packing {p['pack_s'] / p['wall_s']:.0%}; "
+        f"per CPU-s (all threads, load-robust) {p['cpu_rate']:,.0f} eng-s{vs}; "
+        f"wall {p['wall_s']:.3g} s for {p['n']:,} x {p['eng_s'] / p['n']:.0f} s (packing included); "
         f"{p['stopped']} stopped early; {p['cpu_note']}"
     )
 
@@ -225,8 +311,8 @@ def kernel_rate(ctx: Context) -> list[Row]:
                 "eng-s/s",
                 repeats=p["repeats"],
                 target_min=KERNEL_GOAL,
-                note=f"{_point_note(p)}; goal 21,700 = 10,000 x 130 s in 60 s; the run's first JSBSim "
-                f"measurement: {ref_desc}",
+                note=f"{_point_note(p, jsbsim_cpu_reference(ctx))}; goal 21,700 = 10,000 x 130 s in 60 s; "
+                f"the run's first JSBSim measurement: {ref_desc}",
                 extra={k: v for k, v in p.items() if k != "cpu_note"},
                 **_vs_jsbsim(ctx, p["rate"], p.get("jsbsim_bracket")),
             )
@@ -234,22 +320,6 @@ def kernel_rate(ctx: Context) -> list[Row]:
         goal_row = _ratio_row(ctx, sec, f"{label} kernel rate", p["rate"], p.get("jsbsim_bracket"))
         if goal_row is not None:
             rows.append(goal_row)
-        ref_cpu = jsbsim_cpu_reference(ctx)
-        est = p["eng_s"] / p["cpu_s"] * threads
-        rows.append(
-            Row(
-                sec,
-                f"  {label}: CPU-time estimate, eng-s per CPU-s x {threads} (load-robust)",
-                est,
-                "eng-s/s",
-                ratio=est / (ref_cpu) if ref_cpu else None,
-                ratio_desc="x one JSBSim process, both per CPU-s" if ref_cpu else "",
-                note=f"{est / KERNEL_GOAL:.0%} of the goal; "
-                f"{p['eng_s']:,.0f} eng-s over {p['cpu_s']:.1f} CPU-s of this process (all threads, packing "
-                f"included): what {threads} idle cores would give at perfect parallel efficiency; on a shared "
-                "machine the wall rate above counts the other processes' load, this does not",
-            )
-        )
     sm, pd = (ctx.cache["kernel_points"][(law, n, threads)] for law in LAWS)
     rows.append(
         Row(
@@ -260,48 +330,12 @@ def kernel_rate(ctx: Context) -> list[Row]:
             note="same members, same run; the laws' cost per step differs, and so do their early stops",
         )
     )
-    if ref is not None:
-        rows.append(
-            Row(
-                sec,
-                f"  per thread: SMIGC kernel rate / {threads} vs one JSBSim process",
-                sm["rate"] / threads,
-                "eng-s/s",
-                ratio=sm["rate"] / threads / ref,
-                ratio_desc="x one JSBSim process per core",
-                note="a JSBSim process is single-threaded; this is the like-for-like core against core",
-            )
-        )
     return rows
 
 
 # --------------------------------------------------------------------------------------
 # end_to_end
 # --------------------------------------------------------------------------------------
-
-
-def _smigc_cmd(*args: str) -> tuple[list[str], str]:
-    script = Path(sys.executable).with_name("smigc")
-    if script.is_file():
-        return [str(script), *args], "console script next to the interpreter"
-    return [sys.executable, "-m", "smigc", *args], "python -m smigc"
-
-
-def _children_cpu() -> float:
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
-
-
-def _timed_cli(cmd: list[str]) -> tuple[float, float]:
-    """(wall, CPU of the process and the children it waited for, e.g. the Dask workers)."""
-    cpu0 = _children_cpu()
-    t0 = time.perf_counter()
-    out = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    if out.returncode != 0:
-        tail = (out.stderr or out.stdout).strip().splitlines()[-5:]
-        raise RuntimeError(f"{' '.join(cmd)} exited {out.returncode}: {' / '.join(tail)}")
-    return wall, _children_cpu() - cpu0
 
 
 @register(
@@ -315,26 +349,20 @@ def end_to_end(ctx: Context) -> list[Row]:
     ref, ref_desc = jsbsim_reference(ctx)
     rows = []
     with tempfile.TemporaryDirectory(prefix="smigc-bench-e2e-") as tmp:
-        warm, how = _smigc_cmd("montecarlo", "paper-dispersed", "--n", "20", "--out", str(Path(tmp) / "warm"))
-        _timed_cli(warm)  # compiled code cached, files in the page cache
+        warm, how = smigc_cmd("montecarlo", "paper-dispersed", "--n", "20", "--out", str(Path(tmp) / "warm"))
+        run_child(warm)  # compiled code cached, files in the page cache
         for n in sizes:
             out = Path(tmp) / f"n{n}"
-            cmd, _ = _smigc_cmd("montecarlo", "paper-dispersed", "--n", str(n), "--out", str(out))
+            cmd, _ = smigc_cmd("montecarlo", "paper-dispersed", "--n", str(n), "--out", str(out))
             before = jsbsim_bracket(ctx, f"before e2e N={n}")
             load = os.getloadavg()[0]
-            wall, cpu = _timed_cli(cmd)
+            wall, cpu, _ = run_child(cmd)
             bracket = [before, jsbsim_bracket(ctx, f"after e2e N={n}")]
             summary = json.loads((out / "summary.json").read_text())
             eng_s = n * 130.0
             fly = summary.get("wall_time_s") or math.nan
             goal = E2E_GOAL_S.get(n)
             rate = eng_s / wall
-            ctx.cache.setdefault("end_to_end", {})[n] = {
-                "wall_s": wall,
-                "cpu_s": cpu,
-                "execute_s": fly,
-                "jsbsim_bracket": bracket,
-            }
             files = sorted(p.name for p in out.iterdir())
             rows.append(
                 Row(
@@ -365,21 +393,6 @@ def end_to_end(ctx: Context) -> list[Row]:
             goal_row = _ratio_row(ctx, sec, f"--n {n:,} end to end", rate, bracket)
             if goal_row is not None:
                 rows.append(goal_row)
-            cores = os.cpu_count() or 1
-            ref_cpu = jsbsim_cpu_reference(ctx)
-            rows.append(
-                Row(
-                    sec,
-                    f"  CPU-time estimate: CPU of command + workers / {cores} cores (idle-machine wall, lower bound)",
-                    cpu / cores,
-                    "s",
-                    ratio=(eng_s / cpu) / ref_cpu if ref_cpu else None,
-                    ratio_desc="eng-s per CPU-s, x one JSBSim process per CPU-s" if ref_cpu else "",
-                    note=(f"{cpu / cores / goal:.0%} of the goal; " if goal else "")
-                    + f"{eng_s / cpu:,.0f} eng-s per CPU-s; the wall above counts the other processes' load, "
-                    "this does not (it assumes all cores busy all the time, so the real idle wall is longer)",
-                )
-            )
     return rows
 
 
@@ -389,20 +402,9 @@ def end_to_end(ctx: Context) -> list[Row]:
 
 
 def _memory_probe(ctx: Context, n: int, threads: int) -> dict:
-    cmd = [
-        sys.executable,
-        str(HERE / "memory_probe.py"),
-        str(n),
-        "--seed",
-        str(ctx.seed),
-        "--duration-s",
-        str(MEMORY_DURATION_S),
-        "--threads",
-        str(threads),
-    ]
-    out = subprocess.run(cmd, capture_output=True, text=True)
-    if out.returncode != 0:
-        raise RuntimeError(f"memory_probe.py {n} failed: {(out.stderr or out.stdout).strip()[-400:]}")
+    """``memory_probe.py`` in a fresh process: its JSON answer."""
+    args = (str(n), "--seed", str(ctx.seed), "--duration-s", str(MEMORY_DURATION_S), "--threads", str(threads))
+    _, _, out = run_child([sys.executable, str(HERE / "memory_probe.py"), *args])
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -468,25 +470,13 @@ def scaling(ctx: Context) -> list[Row]:
     rows = []
     curve = {"n": sizes, "law": "smigc", "unit": "eng-s/s", "threads": {th: [] for th in thread_counts}}
     for n in sizes:
-        reps = ctx.pick(3, 2) if n <= 300 else 1
-        for th in thread_counts:
+        for th in thread_counts:  # 1 thread first: the 2-thread row states the speed-up
             if th == 1 and top > 1 and n > one_max:
                 continue
-            p = kernel_point(ctx, n, th, "smigc", repeats=reps)
+            p = kernel_point(ctx, n, th, "smigc", repeats=ctx.pick(3, 2) if n <= 300 else 1)
             curve["threads"][th].append(dict(p))
-    by = {th: {p["n"]: p for p in pts} for th, pts in curve["threads"].items()}
-    for n in sizes:
-        for th in thread_counts:
-            p = by[th].get(n)
-            if p is None:
-                continue
-            note = (
-                _point_note(p)
-                + f"; members: {p['members']}"
-                + (f"; RSS growth {p['rss_growth_b'] / 1e6:.1f} MB" if p["rss_growth_b"] == p["rss_growth_b"] else "")
-            )
-            if th == top and top > 1 and n in by[1]:
-                note = f"speed-up over 1 thread {p['rate'] / by[1][n]['rate']:.2f}x; " + note
+            one = [q for q in curve["threads"][1] if q["n"] == n] if th > 1 else []
+            speedup = f"speed-up over 1 thread {p['rate'] / one[0]['rate']:.2f}x; " if one else ""
             rows.append(
                 Row(
                     sec,
@@ -495,21 +485,10 @@ def scaling(ctx: Context) -> list[Row]:
                     "eng-s/s",
                     median=p["median_rate"] if p["repeats"] > 1 else None,
                     repeats=p["repeats"],
-                    note=note,
+                    note=f"{speedup}{_point_note(p)}; members: {p['members']}",
                     **_vs_jsbsim(ctx, p["rate"], p.get("jsbsim_bracket")),
                 )
             )
-    if top > 1 and any(n > one_max for n in sizes):
-        rows.append(
-            Row(
-                sec,
-                f"  (1 thread measured up to N = {one_max:,} only)",
-                math.nan,
-                "-",
-                note="above it the per-core rate is flat and each point would cost minutes of a shared machine",
-            )
-        )
-    ctx.cache["scaling_curve"] = curve
 
     # Memory: a fresh process, members sampled on demand, N and N/10 for the slope. The
     # engagements fly 2 s, so this costs the packing of N members (~1.5 ms each), and --max-n
@@ -531,8 +510,8 @@ def scaling(ctx: Context) -> list[Row]:
             "B/eng",
             target=MEMORY_GOAL_B,
             note=f"fresh process (memory_probe.py), {top} threads, sub-batches of {big['sub_batch']}; peak growth "
-            f"{big['peak_rss_growth_b'] / 1e6:.1f} MB (VmRSS sampled every 5 ms; getrusage peak "
-            f"{big['maxrss_growth_b'] / 1e6:.1f} MB) over {big['rss_before_b'] / 1e6:.0f} MB after imports; "
+            f"{big['peak_rss_growth_b'] / 1e6:.1f} MB (VmRSS sampled every 5 ms) over "
+            f"{big['rss_before_b'] / 1e6:.0f} MB after imports; "
             f"members sampled on demand, each flown {MEMORY_DURATION_S:g} s (without histories the memory does "
             f"not depend on the duration: metrics accumulate online); wall {big['wall_s']:.1f} s",
             extra=big,
@@ -551,27 +530,14 @@ def scaling(ctx: Context) -> list[Row]:
                 "members and arrays, the sampler's cache of one sub-batch of scenarios)",
             )
         )
-    if "list_rss_per_member_b" in big:
-        rows.append(
-            Row(
-                sec,
-                "  for comparison: a list of validated Scenario objects (the batch's input), per member",
-                big["list_rss_per_member_b"],
-                "B/eng",
-                note=f"{big['list_members']:,} members materialised; a 100,000-member list alone is "
-                f"{big['list_rss_per_member_b'] * 1e5 / 1e9:.2f} GB: pass batch.run a lazy Sequence for large N",
-            )
-        )
-
     name = "scaling.png" if not ctx.quick else "scaling-quick.png"
     path = HERE / name
-    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
     curve["jsbsim_rate"] = ref
     curve["jsbsim_cpu_rate"] = jsbsim_cpu_reference(ctx)
     curve["title"] = (
         f"smigc batch.run, paper-dispersed SMIGC, no histories{' (--quick)' if ctx.quick else ''}"
-        f"{f', N <= {ctx.max_n:,} (--max-n)' if ctx.max_n else ''}; git {_git_head()}; "
-        f"load avg after {load} on {os.cpu_count()} cores"
+        f"{f', N <= {ctx.max_n:,} (--max-n)' if ctx.max_n else ''}; git {git('rev-parse', '--short', 'HEAD')}; "
+        f"load avg after {loadavg()} on {os.cpu_count()} cores"
     )
     _plot(curve, path, curve["title"])
     rows.append(
@@ -585,6 +551,54 @@ def scaling(ctx: Context) -> list[Row]:
         )
     )
     return rows
+
+
+# --------------------------------------------------------------------------------------
+# jsbsim
+# --------------------------------------------------------------------------------------
+
+
+@register("jsbsim", "JSBSim bare F-16, 130 s at 100 Hz: sim-s per wall s vs one smigc run and the batch")
+def jsbsim_section(ctx: Context) -> list[Row]:
+    sec = "jsbsim"
+    j = jsbsim_rates(ctx)
+    if j is None:
+        why = ctx.cache["jsbsim_error"]
+        return [Row(sec, "skipped: jsbsim cannot be imported", math.nan, "-", note=f"{why}; `pip install jsbsim`")]
+    rate = j["rate"]["100"]
+    paper_rate = ctx.cache.get("paper_sim_rate")
+    if paper_rate is None:  # paper_run did not run: measure a paper run quickly
+        s = load_scenario("paper")
+        paper_rate = engagement_s(s) / best_of(lambda: simulate(s), 5).best
+    threads = max_threads()
+    points = [p for (law, _, th), p in ctx.cache.get("kernel_points", {}).items() if law == "smigc" and th == threads]
+    batch = max(points, key=lambda p: p["n"]) if points else kernel_point(ctx, ctx.pick(1_000, 100), threads)
+    alt, vt = j["end"]
+    return [
+        Row(
+            sec,
+            f"JSBSim {j['version']} f16, 130 s at 100 Hz, no controller",
+            rate,
+            "sim-s/s",
+            median=j["median_rate"],
+            repeats=len(j["walls"]),
+            ratio=paper_rate / rate,
+            ratio_desc="one smigc paper run (SMIGC, simulate with its history) / JSBSim",
+            note=f"{min(j['walls']) / (JSBSIM_S / JSBSIM_DT) * 1e6:.1f} us/step; {j['cpu_rate']['100']:,.0f} sim-s "
+            f"per CPU-s; {'trimmed' if j['trimmed'] else 'untrimmed'} level at 524 m, 154 m/s; after 130 s: "
+            f"{alt:.0f} m, {vt:.0f} m/s; its FCS on, autopilot off; smigc paper run {paper_rate:,.0f} sim-s/s",
+        ),
+        Row(
+            sec,
+            f"  smigc batch, N = {batch['n']:,} SMIGC, {threads} threads, / JSBSim",
+            batch["rate"] / rate,
+            "x",
+            ratio=batch["rate"] / threads / rate,
+            ratio_desc="per thread / JSBSim",
+            note=f"smigc batch {batch['rate']:,.0f} eng-s/s (the kernel point of this run); a smigc step: RK4 "
+            "(4 derivatives) + guidance & control + metrics; a JSBSim step: 1 FCS + FDM pass",
+        ),
+    ]
 
 
 if __name__ == "__main__":  # python benchmarks/bench_throughput.py --replot RESULTS.json [PNG]

@@ -4,23 +4,19 @@
 first ``N`` members of the ``paper-dispersed`` campaign through :func:`smigc.batch.run`
 (histories off) and prints one JSON line: the wall and CPU time, and how much the process's
 resident set grew while the batch ran (``peak_rss_growth_b``: the peak of VmRSS, sampled every
-5 ms by a thread, minus VmRSS just before; ``maxrss_growth_b``: the same from
-``getrusage``'s lifetime peak, which misses growth below an earlier peak).
+5 ms by a thread, minus VmRSS just before).
 
 The members are a :class:`LazyMembers` sequence: each is sampled when the batch asks for it,
 so the inputs (a validated ``Scenario`` is several kB) do not count as the batch's memory.
 ``--duration-s`` shortens every engagement: without histories the batch's memory does not
 depend on the duration (the metrics accumulate online, the history arrays have 0 rows), so
 a short flight measures the memory of a 100,000-engagement batch in the time of its packing.
-The probe also reports what a materialised list of ``Scenario`` objects costs per member
-(``list_rss_per_member_b``), the price of passing a list instead of a lazy sequence.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import resource
 import sys
 import threading
 import time
@@ -38,11 +34,6 @@ def rss_bytes() -> int:
     import os
 
     return pages * os.sysconf("SC_PAGE_SIZE")
-
-
-def maxrss_bytes() -> int:
-    """getrusage's peak resident set of this process, bytes (Linux reports kB)."""
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 class RssSampler:
@@ -125,7 +116,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=20240611)
     ap.add_argument("--duration-s", type=float, default=None, help="fly each engagement this long (default: 130 s)")
     ap.add_argument("--threads", type=int, default=None)
-    ap.add_argument("--list-members", type=int, default=2000, help="size of the materialised list probe (0: skip)")
     args = ap.parse_args(argv)
 
     import numba
@@ -137,39 +127,16 @@ def main(argv: list[str] | None = None) -> int:
     members = LazyMembers(args.n, args.seed, duration_s=args.duration_s)
     batch.run([members[0], members[1]])  # loads the cached compiled code
     members._get.cache_clear()
-    maxrss0 = maxrss_bytes()
     cpu0 = time.process_time()
     with RssSampler() as rss:
         t0 = time.perf_counter()
         res = batch.run(members, histories=False)
         wall = time.perf_counter() - t0
     cpu = time.process_time() - cpu0
-    maxrss1 = maxrss_bytes()
-    eng_s = float(sum(members[i].simulation.n_steps * members[i].simulation.step_s for i in range(min(args.n, 100))))
-    eng_s *= args.n / min(args.n, 100)
     flown = res.metrics["flown_s"]
-    out = {
-        "n": args.n,
-        "threads": batch.threads(),
-        "duration_s": args.duration_s,
-        "wall_s": wall,
-        "cpu_s": cpu,
-        "eng_s": eng_s,
-        "flown_s": float(flown[flown == flown].sum()),
-        "not_flown": len(res.errors),
-        "rss_before_b": rss.before,
-        "peak_rss_growth_b": rss.growth,
-        "rss_growth_after_b": rss.after - rss.before,
-        "maxrss_growth_b": maxrss1 - maxrss0,
-        "sub_batch": batch.SUB_BATCH,
-    }
-    del res
-    if args.list_members:
-        k = args.list_members
-        with RssSampler() as lst:
-            kept = [members._sample(i) for i in range(k)]
-        out["list_rss_per_member_b"] = lst.growth / k
-        out["list_members"] = len(kept)
+    out = {"n": args.n, "threads": batch.threads(), "duration_s": args.duration_s, "wall_s": wall, "cpu_s": cpu}
+    out.update(flown_s=float(flown[flown == flown].sum()), not_flown=len(res.errors), sub_batch=batch.SUB_BATCH)
+    out.update(rss_before_b=rss.before, peak_rss_growth_b=rss.growth, rss_growth_after_b=rss.after - rss.before)
     print(json.dumps(out))
     return 0
 

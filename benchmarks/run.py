@@ -17,7 +17,6 @@ import json
 import math
 import os
 import platform
-import subprocess
 import sys
 import textwrap
 import time
@@ -27,31 +26,10 @@ HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
-from harness import SECTIONS, Context, Row, register  # noqa: E402
+from harness import SECTIONS, Context, Row, git, loadavg  # noqa: E402
 
-# Source files whose content hash goes into results.json: the tree is edited concurrently,
-# so this says exactly which version of the model was measured.
-FINGERPRINT_FILES = (
-    "src/smigc/f16/kernels.py",
-    "src/smigc/f16/model.py",
-    "src/smigc/f16/tables.py",
-    "src/smigc/f16/actuators.py",
-    "src/smigc/engine.py",
-    "src/smigc/sensors.py",
-    "src/smigc/targets.py",
-    "src/smigc/laws/context.py",
-    "src/smigc/laws/interface.py",
-    "src/smigc/laws/observation.py",
-    "src/smigc/laws/range_keeper.py",
-    "src/smigc/laws/smigc.py",
-    "src/smigc/laws/ppg_di.py",
-    "src/smigc/laws/smigc_sta.py",
-    "src/smigc/sim.py",
-    "src/smigc/batch.py",
-    "src/smigc/montecarlo.py",
-)
-"""Also every other ``src/smigc/laws/*.py`` and ``src/smigc/air*.py`` found (the real-air model),
-see :func:`fingerprint_files`."""
+MODULES = ("bench_f16", "bench_air", "bench_sim", "bench_throughput", "bench_laws", "bench_montecarlo", "bench_outputs")
+"""The section modules in the order of the table; any other ``bench_*.py`` follows them."""
 
 
 def measured_root() -> Path:
@@ -62,56 +40,18 @@ def measured_root() -> Path:
     return Path(smigc.__file__).resolve().parents[2]
 
 
-def fingerprint_files() -> list[str]:
-    """FINGERPRINT_FILES plus the law modules and air-model files present in the measured tree."""
-    root = measured_root()
-    found = list(FINGERPRINT_FILES)
-    for pattern in ("src/smigc/laws/*.py", "src/smigc/air*.py", "src/smigc/air/*.py", "src/smigc/f16/air*.py"):
-        for path in sorted(root.glob(pattern)):
-            rel = path.relative_to(root).as_posix()
-            if rel not in found:
-                found.append(rel)
-    return found
-
-
-OPT_IN_SECTIONS = {
-    "bench_air": (
-        ("air_step_ns", "ns per smigc.air air_step, turbulence on/off, against the RK4 plant", "section"),
-        (
-            "real_air_cost",
-            "paper run in wind and Dryden / von Karman turbulence vs still air (<= 1.15)",
-            "real_air_cost",
-        ),
-    ),
-}
-"""Modules that define section functions but leave their registration to the runner:
-module -> ((section name, description, function name), ...). Registered, in that order,
-after the F-16 derivative sections."""
+def fingerprint() -> dict[str, str]:
+    """A short content hash of every source and data file of the measured ``smigc`` (the tree
+    is edited concurrently: this says exactly which version of the model was measured)."""
+    package = measured_root() / "src" / "smigc"
+    files = sorted(p for p in package.rglob("*") if p.suffix in (".py", ".json") and "__pycache__" not in p.parts)
+    return {p.relative_to(package).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()[:12] for p in files}
 
 
 def load_sections() -> None:
-    for path in sorted(HERE.glob("bench_*.py")):
-        importlib.import_module(path.stem)
-    for module_name, sections in OPT_IN_SECTIONS.items():
-        module = sys.modules.get(module_name)
-        for name, description, fn_name in sections:
-            if module is None or not hasattr(module, fn_name) or name in SECTIONS:
-                continue
-            register(name, description)(getattr(module, fn_name))
-            order = list(SECTIONS)
-            order.remove(name)
-            after = max(
-                (
-                    order.index(n)
-                    for n in ("derivative_ns", "python_batch_100k", "numpy_reference", "air_step_ns")
-                    if n in order
-                ),
-                default=len(order) - 1,
-            )
-            order.insert(after + 1, name)
-            items = {n: SECTIONS[n] for n in order}
-            SECTIONS.clear()
-            SECTIONS.update(items)
+    others = sorted(p.stem for p in HERE.glob("bench_*.py") if p.stem not in MODULES)
+    for name in (*MODULES, *others):
+        importlib.import_module(name)
 
 
 def _cpu_model() -> str:
@@ -122,21 +62,6 @@ def _cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or "unknown"
-
-
-def _loadavg() -> str:
-    try:
-        return " ".join(f"{x:.2f}" for x in os.getloadavg())
-    except OSError:
-        return "n/a"
-
-
-def _git(*args: str) -> str:
-    try:
-        out = subprocess.run(["git", *args], cwd=HERE.parent, capture_output=True, text=True, timeout=10)
-        return out.stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return ""
 
 
 def machine_facts() -> dict:
@@ -151,14 +76,8 @@ def machine_facts() -> dict:
         affinity = len(os.sched_getaffinity(0))
     except AttributeError:
         affinity = None
-    dirty = _git("status", "--porcelain", "--", "src")
+    dirty = git("status", "--porcelain", "--", "src")
     root = measured_root()
-    fingerprint = {}
-    for rel in fingerprint_files():
-        try:
-            fingerprint[rel] = hashlib.sha256((root / rel).read_bytes()).hexdigest()[:12]
-        except OSError:
-            fingerprint[rel] = None
     return {
         "nproc": os.cpu_count(),
         "cpus_usable": affinity,
@@ -170,11 +89,11 @@ def machine_facts() -> dict:
         "numpy_version": numpy.__version__,
         "python_version": platform.python_version(),
         "platform": platform.platform(),
-        "git_commit": _git("rev-parse", "--short", "HEAD"),
+        "git_commit": git("rev-parse", "--short", "HEAD"),
         "smigc_measured": str(root / "src" / "smigc"),
         "src_modified_files": len(dirty.splitlines()) if dirty else 0,
         "src_git_status": dirty.splitlines() if dirty else [],
-        "sha256_12": fingerprint,
+        "sha256_12": fingerprint(),
     }
 
 
@@ -282,7 +201,7 @@ def jsbsim_drift(ctx: Context) -> str:
         f"JSBSim drift: one JSBSim process was measured {len(log)} times around the throughput figures, "
         f"{lo:,.0f} to {hi:,.0f} sim-s/s ({hi / lo - 1:.0%} apart; slowest {slow[0]!r} at {slow[1]:.0f} s, "
         f"fastest {fast[0]!r} at {fast[1]:.0f} s). Each wall-time ratio to JSBSim (and its >= 25x goal row) "
-        "uses the two measurements around its own figure; the CPU-time estimates use the run's first JSBSim "
+        "uses the two measurements around its own figure; the per-CPU-second figures use the run's first JSBSim "
         "measurement, per CPU-second."
     )
     return "\n".join(textwrap.wrap(text, WIDTH))
@@ -329,8 +248,8 @@ def main(argv: list[str] | None = None) -> int:
         names = [n for n in names if n in wanted]
 
     ctx = Context(quick=args.quick, seed=args.seed, max_n=args.max_n)
-    load_before = _loadavg()
-    head_at_start = _git("rev-parse", "--short", "HEAD")  # the tree may be committed to during a long run
+    load_before = loadavg()
+    head_at_start = git("rev-parse", "--short", "HEAD")  # the tree may be committed to during a long run
     rows: list[Row] = []
     sections_out = {}
     failed = []
@@ -359,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
         facts["git_commit_at_end"] = facts["git_commit"]
         facts["git_commit"] = head_at_start
     facts["loadavg_before"] = load_before
-    facts["loadavg_after"] = _loadavg()
+    facts["loadavg_after"] = loadavg()
 
     print("## smigc benchmarks" + (" (--quick)" if args.quick else ""))
     print()
