@@ -157,23 +157,15 @@ def _plant(S, throttle, P, T, xd, air):
     )  # fmt: skip
 
 
-@njit(cache=False)
-def _plant_at_snapshots(SS, CC, PP, T, air):
-    """The flown aircraft's derivative at each snapshot (what RK4's first stage reuses)."""
-    XD = np.empty((SS.shape[0], 13))
-    for j in range(SS.shape[0]):
-        _plant(SS[j], CC[j, E.C_THROTTLE], PP[j], T, XD[j], air)
-    return XD
-
-
 @njit(cache=False, _nrt=False)
-def _xdot_cycle(SS, CC, PP, T, m, xd, air):
-    """``m`` plant evaluations (kernels.xdot_scaled, model error on, still air) on the snapshots."""
+def _xdot_cycle(SS, CC, PP, T, m, XD, air):
+    """``m`` plant evaluations (kernels.xdot_scaled, model error on, still air) on the snapshots;
+    the first derivative at each snapshot is left in ``XD`` (what RK4's first stage reuses)."""
     acc = 0.0
     for i in range(m):
         j = i % SS.shape[0]
-        _plant(SS[j], CC[j, E.C_THROTTLE], PP[j], T, xd, air)
-        acc += xd[0] + xd[7]
+        _plant(SS[j], CC[j, E.C_THROTTLE], PP[j], T, XD[j], air)
+        acc += XD[j, 0] + XD[j, 7]
     return acc
 
 
@@ -251,9 +243,8 @@ def _make_law_cycle():
 
 
 class _CompiledFlight:
-    """``smigc.batch.run`` of ``scenarios`` (histories off), returning the thread CPU seconds of
-    its compiled flight alone (``batch.fly_arrays``; on one thread it flies in the calling
-    thread); ``steps`` counts the steps flown."""
+    """``smigc.batch.run`` of ``scenarios`` (histories off), returning the CPU seconds (all
+    threads) of its compiled flight alone (``batch.fly_arrays``); ``steps`` counts the steps flown."""
 
     def __init__(self, scenarios):
         self.scenarios = scenarios
@@ -263,9 +254,9 @@ class _CompiledFlight:
         orig, spent = B.fly_arrays, [0.0]
 
         def timed(*args):
-            t0 = time.thread_time()
+            t0 = time.process_time()
             orig(*args)
-            spent[0] += time.thread_time() - t0
+            spent[0] += time.process_time() - t0
 
         B.fly_arrays = timed
         try:
@@ -286,10 +277,11 @@ def step_cost(ctx: Context) -> list[Row]:
     law = packed[0].controller
     SS, CC, PP, LPP, LSS, TT = _snapshots(packed, T)
     air = np.zeros(kernels.AIR_SIZE)
-    XD0 = _plant_at_snapshots(SS, CC, PP, T, air)
+    XD0, XD = np.zeros((len(SS), 13)), np.zeros((len(SS), 13))
+    _xdot_cycle(SS, CC, PP, T, len(SS), XD0, air)
     OO = np.zeros((len(SS), OBS_SIZE))
     W = np.zeros(39 + 2 * OBS_SIZE + 3)
-    S, work, xd = np.zeros(E.S_SIZE), np.zeros((5, E.S_SIZE)), np.zeros(13)
+    S, work = np.zeros(E.S_SIZE), np.zeros((5, E.S_SIZE))
     state, cmd, diag = np.zeros(LSS.shape[1]), np.zeros(3), np.zeros(E.DIAG_SIZE)
     step_fn, law_cycle = type(law).compiled_step(), _make_law_cycle()
     _observe_cycle(SS, CC, PP, T, TT, len(SS), OO, W, air)  # fills OO
@@ -298,7 +290,7 @@ def step_cost(ctx: Context) -> list[Row]:
     t = best_of_interleaved(
         {
             "rk4": lambda: _rk4_cycle(SS, CC, PP, T, TT, XD0, m, S, work, air),
-            "xdot": lambda: _xdot_cycle(SS, CC, PP, T, m, xd, air),
+            "xdot": lambda: _xdot_cycle(SS, CC, PP, T, m, XD, air),
             "observe": lambda: _observe_cycle(SS, CC, PP, T, TT, m, OO, W, air),
             "law": lambda: law_cycle(step_fn, OO, LPP, LSS, T, PP, m, state, cmd, diag, True),
             "copy": lambda: law_cycle(step_fn, OO, LPP, LSS, T, PP, m, state, cmd, diag, False),
@@ -328,8 +320,8 @@ def step_cost(ctx: Context) -> list[Row]:
             t["whole"],
             per_step,
             "ns/step",
-            note=f"{whole.steps:,} steps; = {1e9 / step_ns * dt:,.0f} sim-s/s per core; the loops below cycle "
-            f"through {len(SS)} states of these flights (every {SNAPSHOT_EVERY} steps), 1 thread, thread CPU",
+            note=f"{whole.steps:,} steps, CPU time; = {1e9 / step_ns * dt:,.0f} sim-s/s per core; the loops "
+            f"below cycle through {len(SS)} states of these flights (every {SNAPSHOT_EVERY} steps), thread CPU",
         ),
         part(
             f"  RK4's plant evaluations ({n_rk4_plant} x xdot_scaled)",
