@@ -20,7 +20,7 @@ def _rows():
     return [
         Row("derivative_ns", "xdot, check-case state swept (alpha +0..0.01 rad, all inputs perturbed)", 204.2,
             "ns/eval", median=282.7, repeats=3, target=150.0, ratio=1.36, ratio_desc="/ target", note=LONG),
-        Row("batch_throughput", LONG, 13_400.0, "engagement-s per wall s", target_min=21_700.0, ratio=0.62,
+        Row("kernel_rate", LONG, 13_400.0, "engagement-s per wall s", target_min=21_700.0, ratio=0.62,
             ratio_desc=LONG + " " + LONG),
         Row("jsbsim", "short", 1.0, "x", note=LONG * 3),
     ]  # fmt: skip
@@ -30,7 +30,7 @@ def test_every_line_fits_100_columns():
     text = bench_run.text_table(_rows())
     lines = text.splitlines()
     assert max(len(line) for line in lines) <= 100, max(lines, key=len)
-    assert "204" in text and "NO" in text and "[batch_throughput]" in text
+    assert "204" in text and "NO" in text and "[kernel_rate]" in text
     assert "unit: engagement-s per wall s" in text  # a long unit is not cut off, it moves below
     assert text.count("note:") == 2 and "ratio 1.36" in text
 
