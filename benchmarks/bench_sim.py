@@ -6,7 +6,8 @@
 * ``step_cost``: one engine step apportioned with small single-threaded compiled loops over
   states of real flights: RK4's plant evaluations, the rest of RK4, the observation (with its
   own plant evaluation), the law (through the function pointer) + range keeper, and the rest.
-  It calls the engine's blocks (``smigc.engine.rk4_step``, ``_observe``, ``run_steps``) as the
+  It calls the engine's blocks (``smigc.engine.rk4_step``, ``observe.observe_engagement``,
+  ``run_steps``) as the
   engine is now: when their arguments change, change the loops below with them.
 """
 
@@ -33,8 +34,8 @@ from harness import (
     smigc_cmd,
     timing_row,
 )
-from smigc import batch as B
 from smigc import engine as E
+from smigc.engine.observe import observe_engagement
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
 from smigc.laws.interface import LAW_FUNCTION, TABLES_TYPE
@@ -42,6 +43,7 @@ from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.laws.range_keeper import range_keeper_throttle
 from smigc.scenario import load_scenario
 from smigc.sim import pack, simulate
+from smigc.studies import batch as B
 
 PAPER_TARGET_MS = 25.0
 CLI_TARGET_S = 6.0
@@ -186,7 +188,7 @@ def _rk4_cycle(SS, CC, PP, T, TT, XD0, m, S, work, air):
 
 @njit(cache=False, _nrt=False)
 def _observe_cycle(SS, CC, PP, T, TT, m, OO, W, air):
-    """``m`` calls of the engine's observation block (``engine._observe``: the observation, the
+    """``m`` calls of the engine's observation block (``engine.observe.observe_engagement``: the observation, the
     closest approach, the finiteness check; still air, no sensor noise) on the snapshots, the
     sines and cosines and the target heading's computed afresh each call; the law's
     observations are left in ``OO`` (one row per snapshot)."""
@@ -201,7 +203,7 @@ def _observe_cycle(SS, CC, PP, T, TT, m, OO, W, air):
         vh, vv = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA]), P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
         memo[0] = math.nan
         trig = kernels.state_trig(S)
-        code = E._observe(
+        code = observe_engagement(
             S, CC[j], P, T, 0, TT[j], truth, xd_truth, o, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo
         )
         acc += truth[OBS.los_error_rad] + o[OBS.bf_q_elevator] + code
@@ -243,7 +245,7 @@ def _make_law_cycle():
 
 
 class _CompiledFlight:
-    """``smigc.batch.run`` of ``scenarios`` (histories off), returning the CPU seconds (all
+    """``smigc.studies.batch.run`` of ``scenarios`` (histories off), returning the CPU seconds (all
     threads) of its compiled flight alone (``batch.fly_arrays``); ``steps`` counts the steps flown."""
 
     def __init__(self, scenarios):
@@ -337,7 +339,7 @@ def step_cost(ctx: Context) -> list[Row]:
             "and cosines itself, which the loop shares with the observation",
         ),
         part(
-            "  observation: engine._observe (observation + checks)",
+            "  observation: engine.observe.observe_engagement (observation + checks)",
             obs_ns,
             note=f"one plant evaluation in it ({xdot_ns:.0f} ns; with model error one pass gives the flown and "
             "the nominal aircraft's derivatives); plus wind axes, LOS, C_L,alpha, B_f",

@@ -1,6 +1,6 @@
 """Throughput sections of issue 12, each against one JSBSim process measured in the same run.
 
-* ``kernel_rate``: :func:`smigc.batch.run` on N = 10,000 dispersed ``paper-dispersed``
+* ``kernel_rate``: :func:`smigc.studies.batch.run` on N = 10,000 dispersed ``paper-dispersed``
   members, histories off, 2 threads, for SMIGC and PPG/DI: engagement-seconds per wall
   second (goal >= 21,700) and as a multiple of one JSBSim process.
 * ``end_to_end``: ``smigc montecarlo paper-dispersed --n N`` as a fresh process (compiled
@@ -52,9 +52,9 @@ from harness import (
     smigc_cmd,
 )
 from memory_probe import LazyMembers
-from smigc import batch as B
 from smigc.scenario import load_scenario
 from smigc.sim import simulate
+from smigc.studies import batch as B
 
 HERE = Path(__file__).resolve().parent
 

@@ -248,9 +248,9 @@ def engagement_s(scenario) -> float:
 def dispersed_members(ctx: Context, n: int) -> list:
     """The first ``n`` valid members of a ``paper-dispersed`` campaign with seed ``ctx.seed``,
     sampled once per run and extended on demand."""
-    from smigc.dispersions import sample_member
-    from smigc.montecarlo import load_campaign_spec
     from smigc.scenario import Scenario
+    from smigc.studies.dispersions import sample_member
+    from smigc.studies.montecarlo import load_campaign_spec
 
     st = ctx.shared("dispersed", lambda: {"spec": load_campaign_spec("paper-dispersed"), "scen": [], "next": 0})
     base, disp = st["spec"]

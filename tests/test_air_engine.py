@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 import smigc
-from smigc import batch, cli
+from smigc import cli
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
 from smigc.scenario import load_scenario, scenario_from_dict
+from smigc.studies import batch
 
 PAPER = load_scenario("paper").model_dump()
 
@@ -81,8 +82,9 @@ def test_a_vertical_gust_tilts_the_relative_wind_by_atan_wg_over_v():
         assert abs(got[5] - still[5]) > 1e-3  # CZ really moved
 
 
-def test_the_discrete_gust_peaks_at_its_amplitude_halfway_through_it():
+def test_the_discrete_gust_bump_peaks_at_its_amplitude_halfway_through_it():
     gust = {"start_s": 10.0, "length_m": 600.0, "amplitude_mps": 8.0, "direction": "w"}
+    gust["shape"] = "one-minus-cosine-bump"
     r = smigc.simulate(scenario(simulation={"duration_s": 20.0}, gust=gust))
     w = r["gust_w_mps"]
     assert w.max() == pytest.approx(8.0, rel=1e-3)
@@ -193,7 +195,7 @@ def test_bad_air_and_sensor_settings_exit_2_naming_the_field(text, field, tmp_pa
 
 
 def test_air_settings_are_dispersible():
-    from smigc.dispersions import parse_dispersions, sample_member
+    from smigc.studies.dispersions import parse_dispersions, sample_member
 
     base = load_scenario("paper")
     spec = parse_dispersions(
@@ -208,7 +210,7 @@ def test_air_settings_are_dispersible():
 
 
 def test_each_campaign_member_flies_its_own_turbulence_unless_the_seed_is_dispersed():
-    from smigc.dispersions import parse_dispersions, sample_member
+    from smigc.studies.dispersions import parse_dispersions, sample_member
 
     base = scenario(turbulence={"intensity": "moderate", "seed": 4})
     spec = parse_dispersions({"wind.speed_mps": {"uniform": [0.0, 5.0]}})

@@ -14,13 +14,14 @@ import numpy as np
 import pytest
 
 import smigc
-from smigc import batch, cli
+from smigc import cli
 from smigc.laws import LawError, known_laws, law_class, make_law, registry
 from smigc.scenario import load_scenario, scenario_from_dict
+from smigc.studies import batch
 
 SHORT = {"simulation": {"duration_s": 3.0}}
 
-HOLD_LAW = '''
+HOLD_LAW = """
 import math
 from numba import njit
 from pydantic import Field
@@ -52,7 +53,7 @@ class Hold(Law):
     state_size = 1
     stop_reasons = {101: "asked to stop by its parameters"}
     step = hold_step
-'''
+"""
 
 
 @pytest.fixture(scope="module")
@@ -150,7 +151,7 @@ def test_compare_flies_three_laws_with_a_panel_each(tmp_path, capsys):
 
 
 def test_controller_parameters_are_dispersible():
-    from smigc.dispersions import parse_dispersions, sample_member
+    from smigc.studies.dispersions import parse_dispersions, sample_member
 
     base = load_scenario("paper")
     spec = parse_dispersions({"controller.smigc.omega_n_rps": {"uniform": [0.9, 1.1]}})

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from smigc import __version__
+from smigc.outputs import atomic
 from smigc.outputs import cli as outputs_cli
 
 
@@ -53,11 +54,14 @@ def _cmd_trim(args) -> int:
 
 
 def _default_out(scenario, suffix: str) -> Path:
-    return Path("out") / f"{scenario.name}-{suffix}"
+    """``out/<scenario name>-<suffix>``, both made safe as one folder name (never outside ``out/``)."""
+    from smigc.outputs.rundir import safe_folder_name
+
+    return Path("out") / safe_folder_name(f"{safe_folder_name(scenario.name)}-{safe_folder_name(suffix)}")
 
 
 def _write_run(result, out: Path) -> None:
-    from smigc.plots import write_figures
+    from smigc.outputs.plots import write_figures
 
     out.mkdir(parents=True, exist_ok=True)
     result.write_csv(out / "history.csv")
@@ -113,7 +117,7 @@ def _progress() -> bool:
 
 def law_title(name: str) -> str:
     """How tables and figures name a law (``PPG/DI``, ``SMIGC``; a user's law by its name)."""
-    from smigc.plots import law_title as title
+    from smigc.outputs.plots import law_title as title
 
     return title(name)
 
@@ -121,7 +125,7 @@ def law_title(name: str) -> str:
 def _prepare(laws, scenario=None, *, batch: bool = False) -> None:
     """Compile (or load) the loop, the laws' steps, (in real air) the air model and (for a
     ``batch``) the loop's batch wrapper before any run, showing the time it takes."""
-    from smigc.compile_progress import compile_with_progress
+    from smigc.engine.compile import compile_with_progress
     from smigc.sim import pack_air
 
     air = scenario is not None and pack_air(scenario)[0].size > 1
@@ -209,7 +213,8 @@ def metrics_table(results) -> str:
 def _cmd_compare(args) -> int:
     import json
 
-    from smigc.plots import write_figures
+    from smigc.outputs.plots import write_figures
+    from smigc.outputs.rundir import safe_folder_name
     from smigc.result import _jsonable
     from smigc.scenario import load_scenario
     from smigc.sim import pack, simulate
@@ -219,6 +224,10 @@ def _cmd_compare(args) -> int:
     laws = [scenario.law(spec) for spec in specs]
     if len({law.name for law in laws}) != len(laws):
         raise ValueError(f"--controllers: two of {', '.join(specs)} are the same law")
+    if len({safe_folder_name(law.name) for law in laws}) != len(laws):
+        raise ValueError(
+            f"--controllers: two of {', '.join(specs)} would write one folder (names alike but for symbols)"
+        )
     for law in laws:
         pack(scenario, law)
     out = Path(args.out) if args.out else _default_out(scenario, "compare")
@@ -229,7 +238,7 @@ def _cmd_compare(args) -> int:
     lines = []
     for law in laws:
         result = simulate(scenario, law, progress=_progress())
-        sub = out / law.name
+        sub = out / safe_folder_name(law.name)
         sub.mkdir(parents=True, exist_ok=True)
         result.write_csv(sub / "history.csv")
         result.write_summary(sub / "summary.json")
@@ -240,9 +249,9 @@ def _cmd_compare(args) -> int:
     write_figures([(f"{chr(ord('a') + i)}) ", r) for i, r in enumerate(results)], out)
     table = metrics_table(results)
     title = " vs ".join(law_title(r.controller) for r in results)
-    (out / "metrics.md").write_text(f"# {scenario.name}: {title}\n\n" + table)
-    (out / "summary.json").write_text(
-        json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
+    atomic.write_text(out / "metrics.md", f"# {scenario.name}: {title}\n\n" + table)
+    atomic.write_text(
+        out / "summary.json", json.dumps(_jsonable({r.controller: r.summary() for r in results}), indent=2) + "\n"
     )
     outputs_cli.write_requested(args, out)
     print("\n".join(lines))
@@ -263,7 +272,7 @@ def _departures_table(counts: dict, indent: str = "    ") -> list[str]:
 def _cmd_montecarlo(args) -> int:
     if not args.workers and args.scheduler is None:  # (a Dask client in this process makes cycles)
         collector_off()
-    from smigc import montecarlo as mc
+    from smigc.studies import montecarlo as mc
 
     if args.n < 1:
         raise ValueError(f"--n must be >= 1, got {args.n}")
@@ -280,9 +289,13 @@ def _cmd_montecarlo(args) -> int:
         laws = ("ppg-di", "smigc")
     else:
         laws = (args.controller or base.controller.kind,)
-    _prepare([base.law(spec) for spec in laws], base, batch=True)
-    settle_heap()
     campaign = mc.Campaign(base, dispersions, args.n, args.seed, laws, args.chunk_size)
+    mc.check_fits(campaign)  # before any compile
+    flown = [base.law(spec) for spec in laws]
+    if len({law.name for law in flown}) != len(flown):
+        raise ValueError(f"--controllers: two of {', '.join(laws)} are the same law")
+    _prepare(flown, base, batch=True)
+    settle_heap()
     out = Path(args.out) if args.out else _default_out(base, "montecarlo")
     for note in notes:
         print(f"smigc: {note}", file=sys.stderr)
@@ -330,19 +343,38 @@ def _cmd_montecarlo(args) -> int:
     return 0
 
 
+def _announce_law_code(campaign_json: dict, meta: Path) -> None:
+    """Say which law code a campaign file names before reading it imports (and runs) that code."""
+    from smigc.laws.registry import law_code
+
+    base = campaign_json.get("base") if isinstance(campaign_json, dict) else None
+    controller = base.get("controller") if isinstance(base, dict) else None
+    specs = [controller.get("kind")] if isinstance(controller, dict) else []
+    laws = campaign_json.get("controllers") if isinstance(campaign_json, dict) else None
+    specs += laws if isinstance(laws, list) else []
+    for code in dict.fromkeys(filter(None, map(law_code, specs))):
+        print(f"smigc: {meta} names the law in {code}: loading it runs its code", file=sys.stderr)
+
+
 def _cmd_replay(args) -> int:
-    from smigc import montecarlo as mc
+    from smigc.outputs.rundir import safe_folder_name
     from smigc.scenario import Scenario
     from smigc.sim import simulate
+    from smigc.studies import montecarlo as mc
 
     src = Path(args.campaign)
     meta = src / mc.CAMPAIGN_FILE
     if not meta.is_file():
         raise ValueError(f"{src}: not a campaign folder ({mc.CAMPAIGN_FILE} missing)")
-    campaign = mc.Campaign.from_json(json.loads(meta.read_text()))
+    data = json.loads(meta.read_text())
+    _announce_law_code(data, meta)
+    campaign = mc.Campaign.from_json(data)
     law = args.controller or campaign.controllers[0]
     if law not in campaign.controllers:
-        raise ValueError(f"--controller {law}: the campaign flew {', '.join(campaign.controllers)}")
+        by_name = {campaign.law_name(spec): spec for spec in campaign.controllers}  # results name laws so
+        if law not in by_name:
+            raise ValueError(f"--controller {law}: the campaign flew {', '.join(by_name)}")
+        law = by_name[law]
     values, scenario = campaign.member(args.engagement, law)
     if not isinstance(scenario, Scenario):
         raise ValueError(f"engagement {args.engagement} has no valid scenario: {scenario}")
@@ -351,7 +383,7 @@ def _cmd_replay(args) -> int:
     result.seed = mc.engagement_seed(campaign.seed, args.engagement)
     result.extra["engagement"] = args.engagement
     result.extra["sampled"] = values
-    out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{scenario.law().name}"
+    out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{safe_folder_name(scenario.law().name)}"
     _write_run(result, out)
     _print_result(result, out)
     outputs_cli.write_requested(args, out)
@@ -367,7 +399,7 @@ def _cmd_laws(args) -> int:
         for index, name, unit, text in describe():
             print(f"  {index:2d}  {name:<28} {unit:<12} {text}")
         return 0
-    specs = list(known_laws()) + [s for s in args.laws if s not in known_laws()]
+    specs = list(dict.fromkeys(args.laws)) or list(known_laws())  # the laws asked for, else every law found
     rows = []
     for spec in specs:
         cls = law_class(spec)
@@ -414,8 +446,9 @@ attitude (SI and degrees; --json for a machine-readable copy)."""
 
 TABLES_HELP = (
     "aerodynamic table set: 'textbook' (default; Stevens & Lewis as printed, reproduces the book's check case "
-    "and trims) or 'aerobench' (the AeroBenchVVPython transcription: 18 roll-moment CL and 2 CZ_ALPHA entries "
-    "differ; use it to compare with AeroBench's F-16)"
+    "and trims), 'aerobench' (the AeroBenchVVPython transcription: 18 roll-moment CL and 2 CZ_ALPHA entries "
+    "differ; use it to compare with AeroBench's F-16) or 'nasa-s119' (NASA's DAVE-ML F-16: the same 18 CL, "
+    "1 DLDR, 2 damping and 4 thrust entries differ; reproduces NASA's check cases)"
 )
 
 
@@ -436,7 +469,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--turn-rate", type=float, default=0.0, help="turn rate, deg/s, positive right (default 0)")
     p.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, deg (default 0)")
     p.add_argument("--xcg", type=float, default=0.35, help="c.g. as a fraction of the mean chord (default 0.35)")
-    p.add_argument("--tables", choices=("textbook", "aerobench"), default="textbook", help=TABLES_HELP)
+    p.add_argument("--tables", choices=("textbook", "aerobench", "nasa-s119"), default="textbook", help=TABLES_HELP)
     p.add_argument("--json", action="store_true", help="print JSON (every field named with its SI unit)")
     p.set_defaults(func=_cmd_trim)
 
@@ -499,14 +532,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_replay)
 
     p = sub.add_parser("laws", help="list every law smigc finds, with its parameters, defaults and units")
-    p.add_argument("laws", nargs="*", metavar="LAW", help="also describe these laws (module:Class or file.py:Class)")
+    p.add_argument(
+        "laws", nargs="*", metavar="LAW", help="describe only these laws (names, module:Class or file.py:Class)"
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--observation", action="store_true", help="list the observation vector a law reads instead")
     p.set_defaults(func=_cmd_laws)
 
     outputs_cli.register_subcommands(sub)
 
-    from smigc.envelope import add_envelope_parser  # smigc envelope: capture-region maps
+    from smigc.studies.envelope import add_envelope_parser  # smigc envelope: capture-region maps
 
     add_envelope_parser(sub)
     return parser
@@ -587,3 +622,6 @@ def _main(argv: list[str] | None) -> int:
     except MemoryError:
         print("smigc: error: not enough memory for this run (shorten simulation.duration_s)", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # (montecarlo and envelope say more: where the chunks are)
+        print("smigc: interrupted", file=sys.stderr)
+        return 130

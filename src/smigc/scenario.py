@@ -17,10 +17,11 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig, check_against_run
-from smigc.config_base import Finite, NonNegative, Positive, _Strict
+from smigc.config_base import Finite, NonNegative, Positive, _Strict, error_text, merge_union_errors
+from smigc.engine.sensors import MIN_SAMPLE_RATE_HZ
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
-from smigc.laws.registry import canonical_name, known_laws, law_class
+from smigc.laws.registry import canonical_name, known_laws, law_class, resolve_law_spec
 
 PRESETS = ("paper", "paper-dispersed")
 MAX_STEPS = 2_000_000
@@ -146,7 +147,7 @@ class SimulationConfig(_Strict):
     step_s: Annotated[float, Field(strict=True, gt=0.0, le=0.05, allow_inf_nan=False)] = 0.01
     actuators: Annotated[bool, Field(strict=True)] = True
     xcg: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] = 0.35
-    tables: Literal["textbook", "aerobench"] = "textbook"
+    tables: Literal["textbook", "aerobench", "nasa-s119"] = "textbook"
 
     @model_validator(mode="after")
     def _whole_steps(self):
@@ -202,6 +203,12 @@ class Scenario(_Strict):
             raise ValueError(f"sensors.latency_s: {sens.latency_s} s must be a whole number of steps of {sim.step_s} s")
         if sens.sample_rate_hz is not None:
             plant_hz = 1.0 / sim.step_s
+            if sens.sample_rate_hz < MIN_SAMPLE_RATE_HZ:
+                raise ValueError(
+                    f"sensors.sample_rate_hz: {sens.sample_rate_hz:.6g} Hz is below {MIN_SAMPLE_RATE_HZ:g} Hz: the law "
+                    "must sample at least once a second of flight (the F-16's roll and pitch modes settle within a "
+                    "second and its Dutch roll oscillates at 0.5 Hz; between samples it flies open loop)"
+                )
             if sens.sample_rate_hz > plant_hz * (1 + 1e-9):
                 raise ValueError(
                     f"sensors.sample_rate_hz: {sens.sample_rate_hz} Hz is above the plant's rate ({plant_hz:g} Hz)"
@@ -300,8 +307,10 @@ class Scenario(_Strict):
             if name == kind_cls.name:
                 continue
             if name not in known_laws():
+                near = difflib.get_close_matches(name.lower(), [kind_cls.name, *known_laws()], n=1, cutoff=0.6)
+                hint = f" (did you mean [controller.{near[0]}]?)" if near else ""
                 raise LawError(
-                    f"controller.{name}: no such law (known: {', '.join(known_laws())}; a law of your own "
+                    f"controller.{name}: no such law{hint} (known: {', '.join(known_laws())}; a law of your own "
                     "gets its table under its `name`)"
                 )
             law_class(name)(table)
@@ -391,9 +400,13 @@ def scenario_warnings(scenario: Scenario) -> list[str]:
     return []
 
 
+_UNION_TAKES = {("gust", "direction"): "'u', 'v', 'w' or a body-axes vector [x, y, z]"}
+"""What a field that takes two kinds of value takes, in words (others are described from their kinds)."""
+
+
 def _format_validation_error(exc: ValidationError, source: str) -> str:
     parts = []
-    for err in exc.errors():
+    for err in merge_union_errors(exc.errors(), _UNION_TAKES):
         loc = ".".join(str(p) for p in err["loc"]) or "scenario"
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
@@ -402,8 +415,8 @@ def _format_validation_error(exc: ValidationError, source: str) -> str:
             msg = f"expected {_TYPE_NAMES[err['type']]}, got the text {err['input']!r} (write it without quotes)"
         elif err["type"] in _TYPE_NAMES:
             msg = f"expected {_TYPE_NAMES[err['type']]}, got {err.get('input')!r}"
-        elif msg.startswith("Value error, "):
-            msg = msg[len("Value error, ") :]
+        elif err["type"] != "union_merged":
+            msg = error_text(err)
         head = msg.split(":", 1)[0]
         if not err["loc"] and "." in head and " " not in head:
             parts.append(msg)  # a whole-scenario rule that names its own field
@@ -428,8 +441,12 @@ def scenario_from_dict(data: dict, *, source: str = "scenario", name: str | None
 
 
 def read_toml(spec: str | Path) -> tuple[dict, str, str]:
-    """Parse a preset name or a TOML file: (data, source for messages, scenario name)."""
-    if isinstance(spec, str) and spec in PRESETS:
+    """Parse a preset name or a TOML file: (data, source for messages, scenario name).
+
+    A file's ``[controller] kind = "path/file.py:Class"`` is resolved against the file's folder.
+    """
+    preset = isinstance(spec, str) and spec in PRESETS
+    if preset:
         text = resources.files("smigc").joinpath(f"scenarios/{spec}.toml").read_text()
         source, name = f"preset {spec!r}", spec
     else:
@@ -439,15 +456,25 @@ def read_toml(spec: str | Path) -> tuple[dict, str, str]:
         text = path.read_text()
         source, name = str(path), path.stem
     try:
-        return tomllib.loads(text), source, name
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source}: invalid TOML: {exc}") from None
+    if not preset:
+        _law_file_beside(data, Path(spec).parent)
+    return data, source, name
+
+
+def _law_file_beside(data: dict, folder: Path) -> None:
+    """A ``[controller] kind = "path/file.py:Class"`` read from a file is relative to that file's folder."""
+    controller = data.get("controller")
+    if isinstance(controller, dict) and isinstance(controller.get("kind"), str):
+        controller["kind"] = resolve_law_spec(controller["kind"], folder)
 
 
 def load_scenario(spec: str | Path = "paper") -> Scenario:
     """Load a preset (``"paper"``) or a TOML file into a validated :class:`Scenario`.
 
-    A campaign file's ``[dispersions]`` table is left to :mod:`smigc.montecarlo`: this
+    A campaign file's ``[dispersions]`` table is left to :mod:`smigc.studies.montecarlo`: this
     returns its nominal scenario.
 
     Raises

@@ -3,8 +3,9 @@
 :func:`pack` is the SI -> model-unit boundary for a whole engagement: it trims the chaser,
 and fills the engine's state, loop-state and parameter vectors and the law's own
 parameter and state vectors. :func:`simulate` runs the compiled loop (:mod:`smigc.engine`,
-the same compiled function a batch member runs) in chunks, so that a progress bar can
-follow a long run, and unpacks history and metrics into a :class:`~smigc.result.Result`.
+the same compiled function a batch member runs) in calls of :data:`STEPS_PER_CALL` steps, so
+that Ctrl-C stops a long run and a progress bar can follow it, and unpacks history and
+metrics into a :class:`~smigc.result.Result`.
 """
 
 from __future__ import annotations
@@ -18,14 +19,15 @@ import numpy as np
 from smigc import __version__, units
 from smigc import engine as E
 from smigc import status as st
+from smigc.engine.compile import ensure_compiled
+from smigc.engine.metrics import airframe_warnings, metrics_from_accumulators
+from smigc.engine.targets import MANEUVER_KINDS
 from smigc.f16.tables import packed_tables
 from smigc.f16.trim import trim_level
 from smigc.laws.interface import Law, LawError
 from smigc.laws.smigc import MIN_COS_LOS
-from smigc.metrics import metrics_from_accumulators
 from smigc.result import CHANNEL_UNITS, Result, channels_from_history, status_from_code
 from smigc.scenario import Scenario, load_scenario
-from smigc.targets import MANEUVER_KINDS
 
 LATE_WINDOW_START_S = 20.0
 """Start of the window in which chatter and the residual LOS error are judged, s."""
@@ -45,6 +47,16 @@ for SMIGC, a target abeam or behind."""
 
 REVERSAL_DEADBAND_DPS = 0.5
 """A command reversal counts only between command moves faster than this, deg/s."""
+
+STEPS_PER_CALL = 25_000
+"""Steps of one compiled call of a single run (:func:`simulate`): between two calls Python
+raises a pending Ctrl-C, so a run of any length stops within one call's time (measured: 0.1 s
+in still air, 0.3 s for von Kármán turbulence at the finest spacing, updated every step). A
+call costs 0.4-0.7 ms more than its steps (numba resolving the law's and the air block's
+addresses; measured on a loaded host), under 1 % of 25,000 steps; the paper run (13,001 steps)
+is one call. :func:`call_steps` rounds it down to a whole number of
+``update_every_steps``: a call must begin at a step where the disturbance block runs, because
+each call starts with the disturbance zero."""
 
 
 @dataclass(frozen=True)
@@ -179,37 +191,6 @@ def stop_message(status, stop_time_s: float | None, law: Law | None = None, code
     return status.describe(stop_time_s, STOP_LIMITS)
 
 
-_COMPILE_NOTICE_GIVEN = False
-
-
-def ensure_compiled(law: Law, *, notify: bool = True, batch: bool = False) -> None:
-    """Compile (or load from numba's cache) the loop and ``law``'s step before timing a run,
-    and with ``batch`` the batch's wrapper of the same loop (:func:`smigc.engine.run_rows`).
-
-    The first time this process compiles anything it says so once, through the
-    ``smigc`` logger and a warning, because a cold compile takes a minute.
-    """
-    global _COMPILE_NOTICE_GIVEN
-    if notify and not _COMPILE_NOTICE_GIVEN and not E.is_compiled():
-        from smigc.compile_progress import loop_is_cached
-
-        _COMPILE_NOTICE_GIVEN = True
-        if not loop_is_cached():
-            import logging
-            import warnings
-
-            text = (
-                "smigc is compiling its engagement loop (first run on this machine, about a minute on 2 cores); "
-                "numba caches it, so later runs start in about a second"
-            )
-            logging.getLogger("smigc").warning(text)
-            warnings.warn(text, stacklevel=3)
-    E.kernel()
-    if batch:
-        E.rows_kernel()
-    type(law).compiled_step()
-
-
 def simulate(
     scenario: Scenario | str, controller=None, *, record_history: bool = True, progress: bool = False
 ) -> Result:
@@ -247,7 +228,7 @@ def simulate(
     M = np.zeros(E.M_SIZE)
     E.init_metrics(M)
     hist = np.zeros((n + 1 if record_history else 0, E.H_SIZE))
-    chunk = max(1, n // 100) if progress else n + 1
+    chunk = call_steps(n, air_every_steps(scenario), progress)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -270,6 +251,13 @@ def simulate(
     return make_result(scenario, packed, M, hist if record_history else None, wall, warnings)
 
 
+def call_steps(n_steps: int, air_every: int, progress: bool) -> int:
+    """Steps per compiled call of a run of ``n_steps``: :data:`STEPS_PER_CALL` (a hundredth of
+    the run for a progress bar, if smaller), a whole number of disturbance updates."""
+    chunk = min(STEPS_PER_CALL, max(1, n_steps // 100)) if progress else STEPS_PER_CALL
+    return air_every * max(1, chunk // air_every)
+
+
 def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_time_s: float, warnings) -> Result:
     """A :class:`Result` from a flown engagement's metrics vector and history rows."""
     law = packed.controller
@@ -278,13 +266,14 @@ def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_ti
     rows = int(M[E.M_ROWS])
     dt = scenario.simulation.step_s
     stop_time = None if code == E.STATUS_COMPLETED else float(M[E.M_STOP_TIME])
+    channels = channels_from_history(hist[:rows], law) if hist is not None else {}
     return Result(
         status=status,
         message=stop_message(status, stop_time, law, code),
         controller=law.name,
         tuning_parameters=law.tuning_parameters,
         metrics=metrics_from_accumulators(M, dt, LATE_WINDOW_START_S),
-        channels=channels_from_history(hist[:rows], law) if hist is not None else {},
+        channels=channels,
         scenario=scenario,
         wall_time_s=wall_time_s,
         version=__version__,
@@ -292,7 +281,7 @@ def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_ti
             "step_s": dt,
             "rows": rows,
             "trim_throttle": packed.trim_throttle,
-            "warnings": list(warnings),
+            "warnings": [*warnings, *airframe_warnings(channels, dt)],
             "law_parameters": law.params.model_dump(mode="json"),
             **({"law_stop_code": code} if code >= st.LAW_CUSTOM else {}),
         },

@@ -25,6 +25,12 @@ Seed = Annotated[int, Field(ge=0, lt=2**52)]
 F16_WINGSPAN_M = 9.144
 """The Stevens & Lewis F-16's span, b = 30 ft, used by the angular gust filters."""
 
+MIN_SAMPLE_SPACING_M = 0.3048
+"""Shortest turbulence sample spacing, m (1 ft, b/30 for the F-16): 29 samples on the shortest
+scale the standard's filters model, the rotary gusts' 3b/π = 8.7 m, ten times the default's
+density. The field is sampled at the c.g. of a 9 m airframe, so a finer field resolves nothing
+the model represents, while the filter work grows as 1 / spacing (docs/air.md §5)."""
+
 
 class WindConfig(_Strict):
     """Steady wind in the local NED frame, optionally sheared with altitude above the ground.
@@ -101,12 +107,27 @@ class TurbulenceConfig(_Strict):
     @classmethod
     def _spacing_within_the_wingspan(cls, spacing, info):
         wingspan = info.data.get("wingspan_m")
+        if spacing is not None and spacing < MIN_SAMPLE_SPACING_M:
+            raise ValueError(
+                f"{spacing:.6g} m is below {MIN_SAMPLE_SPACING_M} m (1 ft, 29 samples on the rotary gusts' "
+                "shortest scale 3b/π): the field is sampled at the aircraft's c.g., so a finer one resolves "
+                "nothing more, and the filter work grows as 1 / spacing"
+            )
         if spacing is not None and wingspan is not None and spacing > wingspan:
             raise ValueError(
                 f"{spacing} m is longer than wingspan_m ({wingspan} m): the rotary gusts' shortest "
                 "scale, 3b/π, would span less than one sample"
             )
         return spacing
+
+    @model_validator(mode="after")
+    def _default_spacing_above_the_floor(self):
+        if self.sample_spacing_m is None and self.effective_spacing_m < MIN_SAMPLE_SPACING_M:
+            raise ValueError(
+                f"wingspan_m: {self.wingspan_m:.6g} m makes the default sample spacing (a third of it) "
+                f"shorter than {MIN_SAMPLE_SPACING_M} m; give sample_spacing_m >= {MIN_SAMPLE_SPACING_M}"
+            )
+        return self
 
     @property
     def effective_spacing_m(self) -> float:
@@ -124,18 +145,21 @@ class TurbulenceConfig(_Strict):
 class GustConfig(_Strict):
     """The MIL-F-8785C discrete gust, a 1−cosine in distance flown through the air.
 
-    ``shape = "one-minus-cosine"``: v(x) = A/2 (1 − cos(2π x / length_m)) for 0 ≤ x ≤ length_m
-    (peak A at x = length_m / 2, back to zero at the end). ``shape = "ramp"``: MIL-F-8785C
-    3.7.3's ramp, v(x) = A/2 (1 − cos(π x / length_m)) up to x = length_m, then A held.
-    x is the distance flown since ``start_s``. ``direction`` is a body axis or a body-axes
-    vector (normalised; the amplitude carries the sign).
+    ``shape = "one-minus-cosine"`` (default): MIL-F-8785C 3.7.3's 1−cosine gust (MATLAB's
+    Discrete Wind Gust Model is the same), v(x) = A/2 (1 − cos(π x / length_m)) for
+    0 ≤ x ≤ length_m, then A held (length_m is the standard's gust length d_m).
+    ``"ramp"`` is the same shape under its former name. ``shape = "one-minus-cosine-bump"``:
+    the full 1−cosine bump, v(x) = A/2 (1 − cos(2π x / length_m)) for 0 ≤ x ≤ length_m, zero
+    beyond (peak A at x = length_m / 2; the default up to smigc 0.5.2). x is the distance
+    flown since ``start_s``. ``direction`` is a body axis or a body-axes vector (normalised; the
+    amplitude carries the sign).
     """
 
     start_s: NonNegative = 0.0
     length_m: Positive = 120.0
     amplitude_mps: Finite = 5.0
     direction: Literal["u", "v", "w"] | tuple[Finite, Finite, Finite] = "w"
-    shape: Literal["one-minus-cosine", "ramp"] = "one-minus-cosine"
+    shape: Literal["one-minus-cosine", "one-minus-cosine-bump", "ramp"] = "one-minus-cosine"
 
     @model_validator(mode="after")
     def _direction_not_zero(self):

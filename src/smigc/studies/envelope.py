@@ -7,10 +7,10 @@ included). Every cell is flown by every law. A cell is **captured** when the run
 (``los_below_1deg_after_s`` is finite); its capture time is that metric. A cell that is not
 captured has one **reason** (:data:`REASONS`), from the run's status.
 
-Small grids are flown with one :func:`smigc.batch.run` per law (all cells at once, on
+Small grids are flown with one :func:`smigc.studies.batch.run` per law (all cells at once, on
 numba's threads). Big grids (more than :data:`BIG_GRID_CELLS` cells, or when Dask workers, a
 scheduler or ``resume`` are asked for) go through the Monte Carlo machinery
-(:func:`smigc.montecarlo.execute`): chunks of cells written to ``DIR/chunks/`` as they
+(:func:`smigc.studies.montecarlo.execute`): chunks of cells written to ``DIR/chunks/`` as they
 finish, local or remote Dask workers, ``--resume`` and a progress bar.
 
 On the grid ``geometry.los_bearing_deg`` is measured from the chaser's heading (bearing 0
@@ -18,7 +18,7 @@ is on the nose, 90 is off the right wing), unlike in ``[dispersions]``, where it
 north; the absolute bearing is in the table too (``initial_los_bearing_deg``).
 
 Outputs (:func:`write_envelope`): ``envelope.parquet`` (one row per cell and law),
-``summary.json`` and the figures of :mod:`smigc.envelope_plots`.
+``summary.json`` and the figures of :mod:`smigc.outputs.envelope_plots`.
 """
 
 from __future__ import annotations
@@ -26,19 +26,19 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import re
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from smigc.outputs import atomic
 from smigc.scenario import Scenario
 
 PARQUET_FILE = "envelope.parquet"
 SUMMARY_FILE = "summary.json"
 BIG_GRID_CELLS = 2000
-"""Grids with more cells than this run in chunks through :mod:`smigc.montecarlo`."""
+"""Grids with more cells than this run in chunks through :mod:`smigc.studies.montecarlo`."""
 DEFAULT_CHUNK_CELLS = 100
 """Cells per chunk (each chunk flies them with every law)."""
 MAX_AXES = 2
@@ -226,7 +226,7 @@ def canonical_path(path: str) -> str:
 
 def check_path(path: str, label: str) -> str:
     """The canonical path, or ``ValueError`` naming the axis when no scenario field has it."""
-    from smigc.dispersions import _field_exists
+    from smigc.studies.dispersions import _field_exists
 
     if not path:
         raise _axis_error(label, "no path (expected PATH=start:stop:step or PATH=v1,v2,...)")
@@ -327,7 +327,7 @@ def load_base(spec: str | Path | Scenario = "paper") -> tuple[Scenario, str]:
 
 
 def _set_path(data: dict, path: str, value) -> None:
-    from smigc.dispersions import _set_path as set_path
+    from smigc.studies.dispersions import _set_path as set_path
 
     set_path(data, path, value)
 
@@ -392,7 +392,7 @@ class Grid:
     """What an envelope flies: a base scenario, its axes, the laws, and how it is chunked.
 
     Cell ``i`` is the product of the axes' values in C order (the last axis varies fastest).
-    The interface of :class:`smigc.montecarlo.Campaign` that :func:`smigc.montecarlo.execute`
+    The interface of :class:`smigc.studies.montecarlo.Campaign` that :func:`smigc.studies.montecarlo.execute`
     uses (``n``, ``controllers``, ``chunk_size``, ``n_chunks``, ``chunk_bounds``, ``to_json``,
     ``from_json``, ``identity``), so that big grids run on its machinery.
     """
@@ -495,10 +495,10 @@ def _relative_bearing(bearing_deg: float, heading_deg: float) -> float:
 
 def _cells_frame(grid: Grid, cells: Sequence[int], law: str, scenarios: Sequence, flown):
     """Rows of ``cells`` flown by ``law``: ``scenarios[k]`` a Scenario or why it is invalid;
-    ``flown`` the :class:`~smigc.batch.BatchResult` of the valid ones, in order."""
+    ``flown`` the :class:`~smigc.studies.batch.BatchResult` of the valid ones, in order."""
     import pandas as pd
 
-    from smigc.metrics import METRIC_NAMES
+    from smigc.engine.metrics import METRIC_NAMES
     from smigc.result import status_from_code
 
     records: dict[str, list] = {"cell": list(cells)}
@@ -559,10 +559,10 @@ def _cells_frame(grid: Grid, cells: Sequence[int], law: str, scenarios: Sequence
 
 
 def fly_cells(grid: Grid, cells: Sequence[int], *, progress: bool = False):
-    """Fly ``cells`` with every law of the grid, one :func:`smigc.batch.run` per law; a DataFrame."""
+    """Fly ``cells`` with every law of the grid, one :func:`smigc.studies.batch.run` per law; a DataFrame."""
     import pandas as pd
 
-    from smigc import batch
+    from smigc.studies import batch
 
     frames = []
     for law in grid.controllers:
@@ -576,10 +576,10 @@ def fly_cells(grid: Grid, cells: Sequence[int], *, progress: bool = False):
 def run_grid_chunk(grid_json: dict, c: int, out_dir: str, threads: int | None = None) -> tuple[int, int]:
     """Fly chunk ``c`` of a grid and write ``out_dir/chunks/chunk-c.parquet`` atomically.
 
-    The chunk function :func:`smigc.montecarlo.execute` calls for an envelope (in-process or
+    The chunk function :func:`smigc.studies.montecarlo.execute` calls for an envelope (in-process or
     on a Dask worker); returns (chunk, cells flown).
     """
-    from smigc.montecarlo import CHUNK_DIR
+    from smigc.studies.montecarlo import chunk_identity, chunk_path, write_chunk
 
     if threads is not None:
         import numba
@@ -588,22 +588,16 @@ def run_grid_chunk(grid_json: dict, c: int, out_dir: str, threads: int | None = 
     grid = Grid.from_json(grid_json)
     lo, hi = grid.chunk_bounds(c)
     frame = fly_cells(grid, range(lo, hi))
-    path = Path(out_dir) / CHUNK_DIR / f"chunk-{c:06d}.parquet"
-    tmp = path.with_suffix(".tmp")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
+    write_chunk(frame, chunk_path(Path(out_dir), c), chunk_identity(grid, c))
     return c, hi - lo
 
 
 def _gather_chunks(grid: Grid, out: Path, *, wall_time_s: float | None = None):
     import pandas as pd
 
-    from smigc.montecarlo import CHUNK_DIR
+    from smigc.studies.montecarlo import read_chunks
 
-    files = sorted((out / CHUNK_DIR).glob("chunk-*.parquet"))
-    if len(files) != grid.n_chunks:
-        raise RuntimeError(f"{len(files)} of {grid.n_chunks} chunks are on disk; resume with --resume")
-    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    return pd.concat(read_chunks(grid, out), ignore_index=True)
 
 
 # --------------------------------------------------------------------------------------
@@ -752,6 +746,9 @@ def build_grid(
     if cells > MAX_CELLS:
         shape = " x ".join(f"{len(a.values)} {a.path}" for a in axes)
         raise ValueError(f"{cells:,} cells ({shape}): at most {MAX_CELLS:,}; use coarser steps")
+    from smigc.studies.montecarlo import check_memory
+
+    check_memory(cells * len(names), f"{cells:,} cells x {len(names)} laws")
     check_axes(base, axes)
     return Grid(base, tuple(axes), tuple(names), chunk_size, description)
 
@@ -789,7 +786,7 @@ def run_envelope(
         Folder for ``envelope.parquet``, ``summary.json`` and the figures (nothing is
         written when ``None``; a chunked run needs it).
     workers, scheduler, resume, chunk_size
-        Chunked runs through :func:`smigc.montecarlo.execute`: local Dask workers
+        Chunked runs through :func:`smigc.studies.montecarlo.execute`: local Dask workers
         (``0``: chunks in this process), an existing scheduler, continue an interrupted run.
         Grids above :data:`BIG_GRID_CELLS` cells are chunked (in this process unless
         ``workers``/``scheduler`` say otherwise).
@@ -825,16 +822,18 @@ def fly_grid(
     resume: bool = False,
     progress: bool = False,
     figures: bool = True,
+    report=None,
 ) -> EnvelopeResult:
-    """Fly a validated :class:`Grid` (see :func:`run_envelope`)."""
-    from smigc import batch
+    """Fly a validated :class:`Grid` (see :func:`run_envelope`); ``report`` (a callable taking
+    one line) hears what a resume found (:func:`smigc.studies.montecarlo.execute`)."""
+    from smigc.studies import batch
 
     if workers is not None and workers < 0:
         raise ValueError(f"--workers must be >= 0, got {workers}")
     out = Path(out) if out is not None else None
     start = time.perf_counter()
     if chunked(grid, workers=workers, scheduler=scheduler, resume=resume):
-        from smigc import montecarlo as mc
+        from smigc.studies import montecarlo as mc
 
         if out is None:
             raise ValueError(f"a grid of {grid.n} cells runs in chunks and needs an output folder (--out)")
@@ -848,6 +847,7 @@ def fly_grid(
                 progress=progress,
                 chunk_fn=run_grid_chunk,
                 finish=_gather_chunks,
+                report=report,
             )
         except ValueError as exc:  # montecarlo.prepare speaks of campaigns
             text = str(exc).replace("(scenario, dispersions, n, seed or laws)", "(scenario, axes or laws)")
@@ -883,16 +883,15 @@ def write_envelope(result: EnvelopeResult, out: str | Path, *, figures: bool = T
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     frame = result.frame
-    tmp = out / (PARQUET_FILE + ".tmp")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, out / PARQUET_FILE)
+    with atomic.replacing(out / PARQUET_FILE) as tmp:
+        frame.to_parquet(tmp, index=False)
     paths = []
     if figures:
-        from smigc.envelope_plots import write_envelope_figures
+        from smigc.outputs.envelope_plots import write_envelope_figures
 
         paths = write_envelope_figures(frame, result.grid, out)
         result.summary["figures"] = [p.name for p in paths]
-    (out / SUMMARY_FILE).write_text(json.dumps(_jsonable(result.summary), indent=2) + "\n")
+    atomic.write_text(out / SUMMARY_FILE, json.dumps(_jsonable(result.summary), indent=2) + "\n")
     result.out = out
     result.figures = paths
     return paths
@@ -990,6 +989,7 @@ def cmd_envelope(args) -> int:
         args.scenario, laws, axes, range_m=args.range_m, duration_s=args.duration_s, chunk_size=args.chunk_size
     )
     from smigc.outputs.cli import check_envelope_request, write_envelope_requested
+    from smigc.outputs.rundir import safe_folder_name
 
     cell_choice = check_envelope_request(args, grid)  # a bad --cell stops before anything is flown
     for a in grid.axes:
@@ -999,13 +999,19 @@ def cmd_envelope(args) -> int:
             if others:
                 print(f"smigc: warning: axis {a.path} does not change {', '.join(others)}", file=sys.stderr)
     name = "paper" if str(args.scenario) == "paper" else grid.base.name
-    out = Path(args.out) if args.out else Path("out") / f"{name}-envelope"
+    out = Path(args.out) if args.out else Path("out") / f"{safe_folder_name(name)}-envelope"
     _prepare([grid.base.law(law) for law in grid.controllers], grid.base, batch=True)
     shape = " x ".join(f"{len(a.values)} {a.path}" for a in grid.axes)
     print(f"envelope: {grid.n} cells ({shape}) x {len(grid.controllers)} laws on {grid.base_description}")
     try:
         result = fly_grid(
-            grid, out=out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=_progress()
+            grid,
+            out=out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            progress=_progress(),
+            report=lambda line: print(f"smigc: {line}", file=sys.stderr),
         )
     except KeyboardInterrupt:
         if chunked(grid, workers=args.workers, scheduler=args.scheduler, resume=args.resume):
