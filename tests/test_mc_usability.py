@@ -18,8 +18,9 @@ import pandas as pd
 
 from smigc import cli
 from smigc import montecarlo as mc
-from smigc.mc_plots import STATUS_COLORS, STATUS_ORDER, _status_colors, figure_los_vs_settling, settling_title
+from smigc.mc_plots import figure_los_vs_settling, settling_title
 from smigc.result import Status
+from smigc.status_colors import STATUS_COLORS, STATUS_ORDER, status_colors
 
 
 def _frame() -> pd.DataFrame:
@@ -39,7 +40,7 @@ def test_every_status_has_its_own_colour():
     assert set(STATUS_ORDER) >= {s.label for s in Status} | {"invalid_sample", "untrimmable"}
     rgb = [mcolors.to_rgb(c) for c in STATUS_COLORS.values()]
     assert len(set(rgb)) == len(rgb)
-    colors = _status_colors(["completed", "alpha_out_of_tables", "made_up"])
+    colors = status_colors(["completed", "alpha_out_of_tables", "made_up"])
     assert len({mcolors.to_rgb(c) for c in colors.values()}) == 3
     assert mcolors.to_rgb(colors["completed"]) != mcolors.to_rgb(colors["alpha_out_of_tables"])
 

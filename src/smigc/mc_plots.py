@@ -6,9 +6,10 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
-from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from smigc.status_colors import STATUS_COLORS, status_colors
 
 # Figures are drawn through matplotlib's object interface on the Agg canvas: no pyplot (its
 # backend machinery is 0.1 s more to import), nothing registered with a figure manager, and
@@ -114,51 +115,6 @@ def figure_settling(frame):
 
 
 NOT_FLOWN = ("invalid_sample", "untrimmable")
-STATUS_ORDER = (
-    "completed",
-    "alpha_out_of_tables",
-    "beta_out_of_tables",
-    "speed_too_low",
-    "ground",
-    "singular_control",
-    "non_finite",
-    "pitch_singular",
-    "collision",
-    "target_abeam",
-    "law_stop",
-    "running",
-    "invalid_sample",
-    "untrimmable",
-)
-_STATUS_PALETTE = (
-    "tab:green",
-    "tab:red",
-    "tab:orange",
-    "tab:purple",
-    "tab:brown",
-    "tab:pink",
-    "black",
-    "tab:olive",
-    "tab:cyan",
-    "tab:blue",
-    "tab:gray",
-    "gold",
-    "navy",
-    "lightcoral",
-)
-STATUS_COLORS = dict(zip(STATUS_ORDER, _STATUS_PALETTE, strict=True))
-"""One fixed colour per status, the same in every figure and campaign."""
-
-
-def _status_rank(status: str) -> tuple[int, str]:
-    return (STATUS_ORDER.index(status) if status in STATUS_ORDER else len(STATUS_ORDER), status)
-
-
-def _status_colors(statuses):
-    """A distinct colour for every status present (unknown labels get colours no status uses)."""
-    spare = iter(colormaps["Set3"].colors)
-    present = statuses.unique() if hasattr(statuses, "unique") else set(statuses)  # (a column: no Python loop)
-    return {s: STATUS_COLORS[s] if s in STATUS_COLORS else next(spare) for s in sorted(set(present), key=_status_rank)}
 
 
 def figure_los_vs_settling(frame):
@@ -168,7 +124,7 @@ def figure_los_vs_settling(frame):
     """
     laws = _laws(frame)
     fig, axes = _figure(1, len(laws), 6.5 * len(laws), 4.8, top_in=0.4, hspace_in=0.0)
-    colors = _status_colors(frame["status"])
+    colors = status_colors(frame["status"])
     for j, law in enumerate(laws):
         sub = frame[frame["controller"] == law]
         ax = axes[0, j]
@@ -195,7 +151,7 @@ def figure_departures(frame):
     engagement; the ones that did not complete are coloured by reason."""
     laws = _laws(frame)
     fig, axes = _figure(1, len(laws), 6.5 * len(laws), 4.8, top_in=0.4, hspace_in=0.0)
-    colors = _status_colors(frame["status"])
+    colors = status_colors(frame["status"])
     for j, law in enumerate(laws):
         sub = frame[frame["controller"] == law]
         ax = axes[0, j]
@@ -206,7 +162,8 @@ def figure_departures(frame):
             rel[ok],
             sub.loc[ok, "initial_los_elevation_deg"],
             s=6,
-            color="lightgrey",
+            color=STATUS_COLORS["completed"],
+            alpha=0.5,
             label=f"completed ({int(ok.sum())})",
         )
         for status, color in colors.items():

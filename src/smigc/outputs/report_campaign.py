@@ -8,6 +8,7 @@ import numpy as np
 
 from smigc.outputs.report import _cell, _law_color, _rounded, _table, scenario_table
 from smigc.outputs.rundir import RunFolder, law_title
+from smigc.status_colors import status_colors
 
 CAMPAIGN_METRICS = (
     ("los_below_5deg_after_s", "LOS < 5 deg after [s]"),
@@ -81,20 +82,36 @@ def _rates_figure(summary: dict, laws: list[str]) -> dict:
 
 
 def _departures_figure(frame, laws: list[str]) -> dict:
-    reasons = sorted(set(frame["status"]) - {"completed"})
+    """Stacked bars of the engagements that did not complete, per law, one colour per reason
+    (:data:`smigc.status_colors.STATUS_COLORS`, as in the PNG figures); each bar names its
+    reason in the legend (shown even for a single reason), on the bar and on hover."""
+    colors = status_colors(frame["status"])
+    reasons = [s for s in colors if s != "completed"]
+    x = [law_title(law) for law in laws]
     data = []
-    for reason in reasons or ["none"]:
+    for reason in reasons:
+        counts = [int(((frame["controller"] == law) & (frame["status"] == reason)).sum()) for law in laws]
         data.append(
             {
                 "type": "bar",
-                "x": [law_title(law) for law in laws],
-                "y": [int(((frame["controller"] == law) & (frame["status"] == reason)).sum()) for law in laws],
+                "x": x,
+                "y": counts,
                 "name": reason,
+                "marker": {"color": colors[reason]},
+                "text": [f"{reason}: {n}" if n else "" for n in counts],
+                "textposition": "inside",
+                "insidetextanchor": "middle",
+                "hovertemplate": f"{reason}: %{{y}}<extra>%{{x}}</extra>",
             }
         )
+    if not reasons:
+        data.append({"type": "bar", "x": x, "y": [0] * len(laws), "name": "none"})
     layout = {
         "height": 340,
         "barmode": "stack",
+        "showlegend": True,
+        "legend": {"title": {"text": "reason"}},
+        "uniformtext": {"minsize": 9, "mode": "hide"},
         "title": {"text": "Departures and other stops, by reason" + ("" if reasons else " (none)")},
         "yaxis": {"title": {"text": "engagements"}},
         "margin": {"l": 60, "r": 20, "t": 40, "b": 40},
