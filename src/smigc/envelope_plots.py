@@ -8,6 +8,7 @@ scale, with the reason of every cell that is not captured marked by its letter
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -17,6 +18,7 @@ import matplotlib.patheffects as pe  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.font_manager import FontProperties  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
@@ -41,6 +43,10 @@ LEGEND = {
 }
 """Short legend text of each reason."""
 
+LABEL_CHAR_EM = 0.62
+"""Width of an average label character (DejaVu Sans, mixed case and punctuation), em: the
+wrapping width of the heat maps' x labels."""
+
 MAX_LETTERED = 40
 """Above this many cells along an axis, letters would not be legible: the capture-time map
 paints the failing cells by reason instead, and the peak maps outline the captured region."""
@@ -64,8 +70,14 @@ def _law_title(name: str) -> str:
     return law_title(name)
 
 
-def _axis_label(path: str) -> str:
-    return f"{path} (from the chaser's nose)" if path == BEARING_PATH else path
+def _axis_label(path: str, width_in: float | None = None) -> str:
+    """An axis's label, wrapped (at spaces) to ``width_in`` inches of label type when given, so
+    that heat maps side by side do not run their x labels into one another."""
+    label = f"{path} (from the chaser's nose)" if path == BEARING_PATH else path
+    if width_in is None:
+        return label
+    size_pt = FontProperties(size=plt.rcParams["axes.labelsize"]).get_size_in_points()
+    return textwrap.fill(label, max(12, int(width_in * 72.0 / (LABEL_CHAR_EM * size_pt))), break_long_words=False)
 
 
 def _fmt_value(v) -> str:
@@ -190,7 +202,7 @@ def figure_map(frame, grid, metric: str):
         _ticks(ax, "y", ax_y.values)
         ax.set_xlim(-0.5, nx - 0.5)
         ax.set_ylim(-0.5, ny - 0.5)
-        ax.set_xlabel(_axis_label(ax_x.path))
+        ax.set_xlabel(_axis_label(ax_x.path, 0.85 * width))
         if k == 0:
             ax.set_ylabel(_axis_label(ax_y.path))
         captured = int((reasons == "captured").sum())
