@@ -40,6 +40,15 @@ def paper_runs():
     return [("a) ", simulate(scenario, "ppg-di")), ("b) ", simulate(scenario, "smigc"))]
 
 
+def _rows(fig) -> list[list]:
+    """The figure's axes by row of its grid, left to right."""
+    rows: dict[int, list] = {}
+    for ax in fig.axes:
+        spec = ax.get_subplotspec()
+        rows.setdefault(spec.rowspan.start, []).append((spec.colspan.start, ax))
+    return [[ax for _, ax in sorted(row, key=lambda ca: ca[0])] for _, row in sorted(rows.items())]
+
+
 def _texts(ax) -> str:
     return " ".join(t.get_text() for t in ax.texts) + " " + ax.get_title()
 
@@ -119,12 +128,14 @@ def test_stopped_run_draws_the_geometry_and_the_reason(abeam_runs):
     labels = [t.get_text() for t in ax_stopped.get_legend().get_texts()]
     assert "line of sight" in labels
     plt.close(fig)
-    for maker, rows in ((figure_range_los, 2), (figure_attitude, 3), (figure_surfaces, 3)):
+    for maker in (figure_range_los, figure_attitude, figure_surfaces):
         fig = maker(abeam_runs)
-        grid = [fig.axes[i * 2 : i * 2 + 2] for i in range(rows)]
-        assert "nothing flew" in _texts(grid[0][1]), maker.__name__
-        assert all(not ax.lines for (ax,) in [(row[1],) for row in grid]), maker.__name__
-        assert all(row[0].lines for row in grid), maker.__name__  # PPG/DI flew
+        rows = _rows(fig)
+        per_run = len(rows[0]) // 2  # Figures 4 and 5 add a zoomed column to each run's
+        ppg, smigc = [row[:per_run] for row in rows], [row[per_run:] for row in rows]
+        assert "nothing flew" in _texts(smigc[0][0]), maker.__name__
+        assert all(not ax.lines for row in smigc for ax in row), maker.__name__
+        assert all(ax.lines for row in ppg for ax in row), maker.__name__  # PPG/DI flew
         plt.close(fig)
 
 
@@ -142,10 +153,8 @@ def test_single_stopped_run_writes_figures_that_say_so(abeam_runs, tmp_path):
 def test_compare_panels_share_each_rows_y_axis(paper_runs, maker):
     fig = maker(paper_runs)
     fig.canvas.draw()
-    rows = len(fig.axes) // 2
-    for i in range(rows):
-        a, b = fig.axes[2 * i], fig.axes[2 * i + 1]
-        assert a.get_ylim() == b.get_ylim(), (maker.__name__, i)
+    for i, row in enumerate(_rows(fig)):
+        assert len({ax.get_ylim() for ax in row}) == 1, (maker.__name__, i)
     plt.close(fig)
 
 
