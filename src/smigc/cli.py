@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from smigc import __version__
+from smigc.metrics import METRIC_TABLE, metric_cell
 from smigc.outputs import cli as outputs_cli
 
 
@@ -103,10 +104,6 @@ def _after(value) -> str:
     return "never" if _missing(value) else f"after {value:.2f} s"
 
 
-def _settling_cell(value) -> str:
-    return "never" if _missing(value) else f"{value:.2f}"
-
-
 def _progress() -> bool:
     return sys.stderr.isatty()
 
@@ -173,23 +170,7 @@ def _cmd_run(args) -> int:
     return 0
 
 
-METRIC_ROWS = (
-    ("status", None),
-    ("tuning parameters", None),
-    ("initial LOS error [deg]", "initial_los_error_deg"),
-    ("LOS < 5 deg after [s]", "los_below_5deg_after_s"),
-    ("LOS < 1 deg after [s]", "los_below_1deg_after_s"),
-    ("LOS < 0.2 deg after [s]", "los_below_0p2deg_after_s"),
-    ("range within R_d +- 10 m after [s]", "range_within_10m_after_s"),
-    ("minimum range [m]", "min_range_m"),
-    ("peak alpha [deg]", "peak_alpha_deg"),
-    ("peak abs beta [deg]", "peak_abs_beta_deg"),
-    ("peak load factor [g]", "peak_load_factor_g"),
-    ("time with a command at its surface limit [s]", "time_at_command_limits_s"),
-    ("command reversals [1/s]", "command_reversals_per_s"),
-    ("command reversals after 20 s [1/s]", "command_reversals_per_s_after_20s"),
-    ("max LOS error after 20 s [deg]", "max_los_error_after_20s_deg"),
-)
+METRIC_ROWS = (("status", None), ("tuning parameters", None), *METRIC_TABLE)
 
 
 def metrics_table(results) -> str:
@@ -200,8 +181,7 @@ def metrics_table(results) -> str:
         if key is None:
             cells = [r.status.label if title == "status" else str(r.tuning_parameters) for r in results]
         else:
-            fmt = _settling_cell if key.endswith("_after_s") else _fmt
-            cells = [fmt(r.metrics[key]) for r in results]
+            cells = [metric_cell(key, r.metrics[key]) for r in results]
         lines.append(f"| {title} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

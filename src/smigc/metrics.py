@@ -37,6 +37,45 @@ METRIC_NAMES = (
 )
 
 
+METRIC_TABLE = (
+    ("initial LOS error [deg]", "initial_los_error_deg"),
+    ("LOS < 5 deg after [s]", "los_below_5deg_after_s"),
+    ("LOS < 1 deg after [s]", "los_below_1deg_after_s"),
+    ("LOS < 0.2 deg after [s]", "los_below_0p2deg_after_s"),
+    ("range within R_d +- 10 m after [s]", "range_within_10m_after_s"),
+    ("minimum range [m]", "min_range_m"),
+    ("peak alpha [deg]", "peak_alpha_deg"),
+    ("peak abs beta [deg]", "peak_abs_beta_deg"),
+    ("peak load factor [g]", "peak_load_factor_g"),
+    ("time with a command at its surface limit [s]", "time_at_command_limits_s"),
+    ("command reversals [1/s]", "command_reversals_per_s"),
+    ("command reversals after 20 s [1/s]", "command_reversals_per_s_after_20s"),
+    ("max LOS error after 20 s [deg]", "max_los_error_after_20s_deg"),
+)
+"""(label, metric) of the rows of a compare's ``metrics.md``, in order; ``report.html``'s metric
+table shows the same rows, then :data:`MORE_METRICS`."""
+
+MORE_METRICS = (
+    ("final range [m]", "final_range_m"),
+    ("final LOS error [deg]", "final_los_error_deg"),
+    ("minimum alpha [deg]", "min_alpha_deg"),
+    ("minimum load factor [g]", "min_load_factor_g"),
+    ("flown [s]", "flown_s"),
+    ("stop time [s]", "stop_time_s"),
+    ("LOS error at the stop [deg]", "los_error_at_stop_deg"),
+)
+"""(label, metric) of the metrics ``metrics.md`` leaves out: with :data:`METRIC_TABLE`, every
+one of :data:`METRIC_NAMES`."""
+
+
+def metric_cell(name: str, value) -> str:
+    """A metric as the tables print it: to two decimals; a missing settling time
+    (``..._after_s``) as "never", any other missing value (None, NaN) as "n/a"."""
+    if value is None or value != value:
+        return "never" if name.endswith("_after_s") else "n/a"
+    return f"{value:.2f}"
+
+
 SETTLING_WINDOW_MIN_S = 5.0
 """Shortest time a condition must hold after its settling time for the time to count, s."""
 SETTLING_WINDOW_FRACTION = 0.05

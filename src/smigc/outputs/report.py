@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from smigc.metrics import METRIC_TABLE, MORE_METRICS, metric_cell
 from smigc.outputs.rundir import Flight, RunFolder
 
 BUCKETS = 700
@@ -178,15 +179,29 @@ def scenario_table(scenarios: list[tuple[str, dict]]) -> str:
     return _table(header, [[k] + [_cell(f.get(k)) for _, f in flat] for k in keys], "scenario")
 
 
+def _metric_cell(key: str, value) -> str:
+    return metric_cell(key, value) if value is None or isinstance(value, (int, float)) else _cell(value)
+
+
 def metrics_table(flights: list[Flight]) -> str:
-    """Status, message, tuning parameters and every metric of each flight, one column per law."""
-    names = list(dict.fromkeys(k for f in flights for k in (f.summary.get("metrics") or {})))
+    """Status, message, tuning parameters and every metric of each flight, one column per law:
+    the rows, labels and rounding of ``metrics.md`` (:data:`smigc.metrics.METRIC_TABLE`,
+    :func:`smigc.metrics.metric_cell`), then the metrics it leaves out, then any a newer smigc
+    wrote (by their keys)."""
+    metrics = [f.summary.get("metrics") or {} for f in flights]
+    labelled = (*METRIC_TABLE, *MORE_METRICS)
+    known = {key for _, key in labelled}
+    others = [(k, k) for k in dict.fromkeys(k for m in metrics for k in m) if k not in known]
     rows = [
         ["status"] + [f.status for f in flights],
         ["message"] + [f.message for f in flights],
         ["tuning parameters"] + [_cell(f.summary.get("tuning_parameters")) for f in flights],
     ]
-    rows += [[k] + [_cell((f.summary.get("metrics") or {}).get(k)) for f in flights] for k in names]
+    rows += [
+        [label] + [_metric_cell(key, m.get(key)) for m in metrics]
+        for label, key in (*labelled, *others)
+        if any(key in m for m in metrics)
+    ]
     return _table(["metric"] + [f.title for f in flights], rows, "metrics")
 
 
@@ -263,6 +278,20 @@ def time_series_figure(flights: list[Flight]) -> dict:
     return {"data": data, "layout": layout}
 
 
+TRAJECTORY_ASPECT = {"x": 1.0, "y": 1.6, "z": 0.6}
+"""The 3-D view's box (east, north, altitude), in plotly's units."""
+DEFAULT_EYE = 1.25
+"""plotly's default camera, at (1.25, 1.25, 1.25): it frames a box of aspect (1, 1, 1)."""
+
+
+def trajectory_eye() -> dict[str, float]:
+    """The 3-D view's camera: plotly's default direction, moved back by the box's longest side,
+    so that the whole box stays in the frame (plotly's default eye frames a unit box and crops
+    a longer one)."""
+    distance = DEFAULT_EYE * max(TRAJECTORY_ASPECT.values())
+    return {"x": distance, "y": distance, "z": distance}
+
+
 def trajectory_figure(flights: list[Flight]) -> dict:
     """Rotatable 3-D paths: every law's chaser and the target (from the longest flight)."""
     data = []
@@ -323,7 +352,8 @@ def trajectory_figure(flights: list[Flight]) -> dict:
             "yaxis": {"title": {"text": "north [m]"}},
             "zaxis": {"title": {"text": "altitude [m]"}},
             "aspectmode": "manual",
-            "aspectratio": {"x": 1.0, "y": 1.6, "z": 0.6},
+            "aspectratio": dict(TRAJECTORY_ASPECT),
+            "camera": {"eye": trajectory_eye()},
         },
     }
     return {"data": data, "layout": layout}
