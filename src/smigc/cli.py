@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from smigc import __version__
+from smigc.laws.registry import BUILTIN
 from smigc.metrics import METRIC_TABLE, metric_cell
 from smigc.outputs import cli as outputs_cli
 
@@ -377,7 +378,7 @@ def _cmd_laws(args) -> int:
 
 
 _LAW_HELP = (
-    "law: smigc, ppg-di, smigc-sta, an installed law's name, module:Class or path/to/file.py:Class "
+    f"law: {', '.join(BUILTIN)}, an installed law's name, module:Class or path/to/file.py:Class "
     "(`smigc laws` lists them)"
 )
 
@@ -402,7 +403,8 @@ TABLES_HELP = (
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="smigc",
-        description="Integrated guidance and control of a chasing F-16: fly SMIGC, PPG/DI, SMIGC-STA or your own law.",
+        description="Integrated guidance and control of a chasing F-16: fly SMIGC, PPG/DI, SMIGC-STA, SMIGC-EP "
+        "or your own law.",
         epilog="Run `smigc COMMAND --help` for a command's options; `smigc run` flies the paper's engagement.",
     )
     parser.add_argument("--version", action="version", version=f"smigc {__version__}")
