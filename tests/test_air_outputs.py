@@ -76,7 +76,7 @@ def test_compare_draws_one_column_per_law_sharing_y_per_row(still, rough, tmp_pa
     axes = np.array(fig.axes).reshape(3, 2)
     for row in axes:
         assert row[0].get_ylim() == row[1].get_ylim()  # shared per row
-    assert "SMIGC" in axes[0, 0].get_title() and "PPG/DI" in axes[0, 1].get_title()
+    assert "SMIGC" in axes[0, 0].get_title(loc="left") and "PPG/DI" in axes[0, 1].get_title(loc="left")
     # the gust-w line of the rough run is its channel; the rates are drawn in deg/s
     w = [line for line in axes[1, 1].get_lines() if line.get_label() == "w"][0]
     np.testing.assert_array_equal(w.get_ydata(), rough["gust_w_mps"])

@@ -175,13 +175,15 @@ def test_compare(compare_out, smigc_out, reference):
     for fig in FIGURES:
         data = (out / fig).read_bytes()
         assert data.startswith(PNG_MAGIC), fig
-    # side by side: the compare figures are wider than a single run's
+    # side by side: the compare figures are wider than a single run's (Figure 2, at true scale,
+    # stacks a full-width row per law: taller)
     import matplotlib.image as mpimg
 
     for fig in FIGURES:
         single = mpimg.imread(str(smigc_out[1] / fig))
         both = mpimg.imread(str(out / fig))
-        assert both.shape[1] > 1.5 * single.shape[1], fig
+        across = 0 if fig == "fig2_trajectory.png" else 1
+        assert both.shape[across] > 1.5 * single.shape[across], fig
     for kind in ("ppg-di", "smigc"):
         s = json.loads((out / kind / "summary.json").read_text())
         assert s["controller"] == kind

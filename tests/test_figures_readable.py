@@ -131,7 +131,10 @@ def test_attitude_has_a_zoomed_panel_and_the_alpha_limit(paper_runs):
             assert grid[(row, zoom)].get_ylim() == grid[(row, full)].get_ylim()
         for col in (full, zoom):
             assert F16_ALPHA_LIMIT_DEG in _dashed_levels(grid[(0, col)])
-        np.testing.assert_array_equal(grid[(0, zoom)].lines[0].get_ydata(), paper_runs[run][1]["alpha_deg"])
+        res = paper_runs[run][1]
+        shown = grid[(0, zoom)].lines[0]
+        assert shown.get_xdata()[0] == 0.0 and shown.get_xdata()[-1] >= 5.0  # the whole window, drawn
+        np.testing.assert_array_equal(shown.get_ydata(), res["alpha_deg"][: len(shown.get_ydata())])
     labels = [t.get_text() for t in grid[(0, 2)].get_legend().get_texts()]
     assert "alpha limit 25 deg" in labels
     plt.close(fig)
@@ -145,6 +148,22 @@ def test_surfaces_have_a_zoomed_panel_and_the_position_limits(paper_runs):
         for col in range(4):
             assert {limit, -limit} <= _dashed_levels(grid[(row, col)]), (surface, col)
         assert grid[(row, 1)].get_xlim() == (0.0, 5.0)
+    plt.close(fig)
+
+
+@pytest.mark.parametrize("maker", [plots.figure_attitude, plots.figure_surfaces])
+@pytest.mark.parametrize("n", [1, 2])
+def test_fixed_margins_hold_every_panel_of_figures_4_and_5(paper_runs, maker, n):
+    """No layout pass: each axes with its title, ticks and labels inside the figure, clear of the others."""
+    fig = maker(paper_runs[-n:])
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [ax.get_tightbbox(renderer) for ax in fig.axes]
+    for box in boxes:
+        assert fig.bbox.x0 - 1 <= box.x0 and box.x1 <= fig.bbox.x1 + 1
+        assert fig.bbox.y0 - 1 <= box.y0 and box.y1 <= fig.bbox.y1 + 1
+    for a, b in itertools.combinations(boxes, 2):
+        assert min(a.x1, b.x1) - max(a.x0, b.x0) <= 1 or min(a.y1, b.y1) - max(a.y0, b.y0) <= 1
     plt.close(fig)
 
 

@@ -171,7 +171,7 @@ def _label_clearance(axis, renderer, ticks, ux: float, uy: float) -> float:
     be not to overlap (the longest of ``ticks``' labels): their boxes must clear either across
     or up, px."""
     text = max((f"{t:g}".replace("-", "\u2212") for t in ticks), key=len)
-    label = Text(text=text, fontproperties=axis.get_ticklabels()[0].get_fontproperties(), figure=axis.figure)
+    label = Text(text=text, fontproperties=axis.get_major_ticks()[0].label1.get_fontproperties(), figure=axis.figure)
     size = label.get_window_extent(renderer)
     return min(size.width / ux if ux > 1e-9 else math.inf, size.height / uy if uy > 1e-9 else math.inf)
 
@@ -332,14 +332,28 @@ def _zoomed_columns(runs, nrows, height):
     :data:`ZOOM_S`; every row shares its y axis. Returns the figure and the two grids of axes
     (rows x runs)."""
     n = len(runs)
+    width = 8.5 * n
+    left_in, right_in, top_in, bottom_in, wspace_in, hspace_in = 0.8, 0.15, 0.35, 0.55, 0.4, 0.2
     fig, axes = plt.subplots(
         nrows,
         2 * n,
-        figsize=(8.5 * n, height),
+        figsize=(width, height),
         sharex="col",
         sharey="row",
         squeeze=False,
         width_ratios=[2.3, 1.0] * n,
+    )
+    # margins fixed in inches (only the first column has y tick labels, only the last row x
+    # ones): no layout pass, which would measure every tick label of the 6 n axes twice
+    mean_w = (width - left_in - right_in - (2 * n - 1) * wspace_in) / (2 * n)
+    mean_h = (height - top_in - bottom_in - (nrows - 1) * hspace_in) / nrows
+    fig.subplots_adjust(
+        left=left_in / width,
+        right=1.0 - right_in / width,
+        top=1.0 - top_in / height,
+        bottom=bottom_in / height,
+        wspace=wspace_in / mean_w,
+        hspace=hspace_in / mean_h,
     )
     return fig, axes[:, 0::2], axes[:, 1::2]
 
@@ -347,7 +361,7 @@ def _zoomed_columns(runs, nrows, height):
 def _zoom_window(res) -> tuple[float, float]:
     """The zoomed panels' time limits: the first :data:`ZOOM_S` of the run (all of a shorter one)."""
     end = float(res.time_s[-1])
-    return 0.0, min(ZOOM_S, end) if end > 0.0 else ZOOM_S
+    return 0.0, (min(ZOOM_S, end) if end > 0.0 else ZOOM_S)
 
 
 def _finish_zoom(full, zoom, res) -> None:
@@ -362,17 +376,25 @@ def _finish_zoom(full, zoom, res) -> None:
     zoom[-1].set_xlabel("time [s]")
 
 
-def _attitude_panels(axes, res) -> None:
-    t = res.time_s
-    axes[0].plot(t, res["alpha_deg"], label="alpha")
+def _rows(res, zoomed: bool) -> slice:
+    """The history rows a panel draws: all, or those of the zoomed window (one past its end)."""
+    if not zoomed:
+        return slice(None)
+    return slice(0, int(np.searchsorted(res.time_s, _zoom_window(res)[1], side="right")) + 1)
+
+
+def _attitude_panels(axes, res, zoomed: bool = False) -> None:
+    rows = _rows(res, zoomed)
+    t = res.time_s[rows]
+    axes[0].plot(t, res["alpha_deg"][rows], label="alpha")
     if "alpha_cmd_deg" in res.channels:
-        axes[0].plot(t, res["alpha_cmd_deg"], "--", label="alpha command")
+        axes[0].plot(t, res["alpha_cmd_deg"][rows], "--", label="alpha command")
     axes[0].axhline(ALPHA_LIMIT_DEG, color="tab:red", ls="--", lw=0.9, label=f"alpha limit {ALPHA_LIMIT_DEG:g} deg")
-    axes[1].plot(t, res["roll_deg"], label="roll (Euler)")
+    axes[1].plot(t, res["roll_deg"][rows], label="roll (Euler)")
     if "bank_cmd_deg" in res.channels:
-        axes[1].plot(t, res["bank_deg"], ":", label="bank (wind axes)")
-        axes[1].plot(t, res["bank_cmd_deg"], "--", label="bank command")
-    axes[2].plot(t, res["beta_deg"], label="beta")
+        axes[1].plot(t, res["bank_deg"][rows], ":", label="bank (wind axes)")
+        axes[1].plot(t, res["bank_cmd_deg"][rows], "--", label="bank command")
+    axes[2].plot(t, res["beta_deg"][rows], label="beta")
 
 
 _ATTITUDE_LEGENDS = ("center right", "upper right", "upper right")
@@ -390,7 +412,7 @@ def figure_attitude(runs):
             _blank_column(zoom[:, j], res, say=False)
             continue
         _attitude_panels(full[:, j], res)
-        _attitude_panels(zoom[:, j], res)
+        _attitude_panels(zoom[:, j], res, zoomed=True)
         names = ("alpha [deg]", "roll [deg]", "beta [deg]")
         for ax, name, where in zip(full[:, j], names, _ATTITUDE_LEGENDS, strict=True):
             ax.set_ylabel(name)
@@ -398,17 +420,17 @@ def figure_attitude(runs):
             ax.legend(loc=where, fontsize="small")
         full[2, j].set_xlabel("time [s]")
         _finish_zoom(full[:, j], zoom[:, j], res)
-    fig.tight_layout()
     return fig
 
 
 _SURFACE_ROWS = (("aileron_cmd_deg", "aileron"), ("elevator_cmd_deg", "elevator"), ("rudder_cmd_deg", "rudder"))
 
 
-def _surface_panels(axes, res) -> None:
+def _surface_panels(axes, res, zoomed: bool = False) -> None:
+    rows = _rows(res, zoomed)
     for ax, (name, surface) in zip(axes, _SURFACE_ROWS, strict=True):
         limit = float(POSITION_LIMIT_DEG[SURFACES.index(surface)])
-        ax.plot(res.time_s, res[name], color="tab:blue", label="command")
+        ax.plot(res.time_s[rows], res[name][rows], color="tab:blue", label="command")
         ax.axhline(limit, color="tab:red", ls="--", lw=0.9, label=f"position limit \u00b1{limit:g} deg")
         ax.axhline(-limit, color="tab:red", ls="--", lw=0.9)
 
@@ -425,14 +447,13 @@ def figure_surfaces(runs):
             _blank_column(zoom[:, j], res, say=False)
             continue
         _surface_panels(full[:, j], res)
-        _surface_panels(zoom[:, j], res)
+        _surface_panels(zoom[:, j], res, zoomed=True)
         for ax, (_, surface) in zip(full[:, j], _SURFACE_ROWS, strict=True):
             ax.set_ylabel(f"{surface} cmd [deg]")
             ax.grid(True, alpha=0.3)
             ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.92), fontsize="small")  # below the limit
         full[2, j].set_xlabel("time [s]")
         _finish_zoom(full[:, j], zoom[:, j], res)
-    fig.tight_layout()
     return fig
 
 
