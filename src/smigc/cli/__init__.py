@@ -13,6 +13,8 @@ from smigc import __version__
 from smigc.cli import common
 from smigc.cli import outputs as outputs_cli
 from smigc.cli.common import law_title, paper_order  # noqa: F401  (public, as in 0.5)
+from smigc.engine.metrics import METRIC_TABLE, metric_cell
+from smigc.laws.registry import BUILTIN
 from smigc.outputs import atomic
 
 
@@ -123,23 +125,7 @@ def _cmd_run(args) -> int:
     return 0
 
 
-METRIC_ROWS = (
-    ("status", None),
-    ("tuning parameters", None),
-    ("initial LOS error [deg]", "initial_los_error_deg"),
-    ("LOS < 5 deg after [s]", "los_below_5deg_after_s"),
-    ("LOS < 1 deg after [s]", "los_below_1deg_after_s"),
-    ("LOS < 0.2 deg after [s]", "los_below_0p2deg_after_s"),
-    ("range within R_d +- 10 m after [s]", "range_within_10m_after_s"),
-    ("minimum range [m]", "min_range_m"),
-    ("peak alpha [deg]", "peak_alpha_deg"),
-    ("peak abs beta [deg]", "peak_abs_beta_deg"),
-    ("peak load factor [g]", "peak_load_factor_g"),
-    ("time with a command at its surface limit [s]", "time_at_command_limits_s"),
-    ("command reversals [1/s]", "command_reversals_per_s"),
-    ("command reversals after 20 s [1/s]", "command_reversals_per_s_after_20s"),
-    ("max LOS error after 20 s [deg]", "max_los_error_after_20s_deg"),
-)
+METRIC_ROWS = (("status", None), ("tuning parameters", None), *METRIC_TABLE)
 
 
 def metrics_table(results) -> str:
@@ -150,8 +136,7 @@ def metrics_table(results) -> str:
         if key is None:
             cells = [r.status.label if title == "status" else str(r.tuning_parameters) for r in results]
         else:
-            fmt = common.settling_cell if key.endswith("_after_s") else common.fmt
-            cells = [fmt(r.metrics[key]) for r in results]
+            cells = [metric_cell(key, r.metrics[key]) for r in results]
         lines.append(f"| {title} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -375,7 +360,7 @@ def _cmd_laws(args) -> int:
 
 
 _LAW_HELP = (
-    "law: smigc, ppg-di, smigc-sta, an installed law's name, module:Class or path/to/file.py:Class "
+    f"law: {', '.join(BUILTIN)}, an installed law's name, module:Class or path/to/file.py:Class "
     "(`smigc laws` lists them)"
 )
 
@@ -401,7 +386,8 @@ TABLES_HELP = (
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="smigc",
-        description="Integrated guidance and control of a chasing F-16: fly SMIGC, PPG/DI, SMIGC-STA or your own law.",
+        description="Integrated guidance and control of a chasing F-16: fly SMIGC, PPG/DI, SMIGC-STA, SMIGC-EP "
+        "or your own law.",
         epilog="Run `smigc COMMAND --help` for a command's options; `smigc run` flies the paper's engagement.",
     )
     parser.add_argument("--version", action="version", version=f"smigc {__version__}")
