@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import html
 import json
-import math
 from collections.abc import Callable
 from pathlib import Path
 
@@ -25,13 +24,13 @@ import numpy as np
 
 from smigc.engine.metrics import METRIC_TABLE, MORE_METRICS, metric_cell
 from smigc.outputs import atomic
+from smigc.outputs.html import COLORS, cell, flatten, law_color, rounded, scenario_table, table  # noqa: F401
 from smigc.outputs.rundir import Flight, RunFolder
 
 BUCKETS = 700
 """Slices per time series; each gives at most two points."""
 PATH_POINTS = 2500
 """Most points of a 3-D path."""
-COLORS = ("#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2", "#7f7f7f")
 TARGET_COLOR = "#d62728"
 PLOT_CONFIG = {"displaylogo": False, "responsive": True}
 
@@ -117,70 +116,11 @@ def minmax_decimate(n_rows: int, values: np.ndarray, buckets: int = BUCKETS) -> 
     return np.unique(np.concatenate(([0, n_rows - 1], lo, hi)))
 
 
-def _rounded(values: np.ndarray) -> list:
-    """Five significant digits of the series' largest magnitude; NaN and inf become null."""
-    v = np.asarray(values, dtype=float)
-    finite = np.isfinite(v)
-    if not finite.any():
-        return [None] * len(v)
-    peak = float(np.max(np.abs(v[finite])))
-    decimals = 4 - math.floor(math.log10(peak)) if peak > 0 else 0
-    r = np.round(v, max(0, min(decimals, 12)))
-    out = r.tolist()
-    if not finite.all():
-        out = [x if f else None for x, f in zip(out, finite.tolist(), strict=True)]
-    return out
-
-
-def _law_color(i: int) -> str:
-    return COLORS[i % len(COLORS)]
-
-
 # --------------------------------------------------------------------------- tables
 
 
-def _flatten(data: dict, prefix: str = "") -> dict[str, object]:
-    out: dict[str, object] = {}
-    for key, value in data.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            out.update(_flatten(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
-def _cell(value) -> str:
-    if value is None:
-        return "n/a"
-    if isinstance(value, float):
-        return "n/a" if not math.isfinite(value) else f"{value:.6g}"
-    if isinstance(value, (list, tuple)):
-        return ", ".join(_cell(v) for v in value)
-    if isinstance(value, dict):
-        return "; ".join(f"{k}: {_cell(v)}" for k, v in value.items()) or "none"
-    return str(value)
-
-
-def _table(header: list[str], rows: list[list[str]], cls: str = "") -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows)
-    return f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
-
-
-def scenario_table(scenarios: list[tuple[str, dict]]) -> str:
-    """Scenario parameters, one row each; values that differ between laws get one column per law."""
-    flat = [(name, _flatten(s)) for name, s in scenarios]
-    keys = list(dict.fromkeys(k for _, f in flat for k in f))
-    differ = len(flat) > 1 and any(len({_cell(f.get(k)) for _, f in flat}) > 1 for k in keys)
-    if not differ:
-        return _table(["parameter", "value"], [[k, _cell(flat[0][1].get(k))] for k in keys], "scenario")
-    header = ["parameter"] + [name for name, _ in flat]
-    return _table(header, [[k] + [_cell(f.get(k)) for _, f in flat] for k in keys], "scenario")
-
-
 def _metric_cell(key: str, value) -> str:
-    return metric_cell(key, value) if value is None or isinstance(value, (int, float)) else _cell(value)
+    return metric_cell(key, value) if value is None or isinstance(value, (int, float)) else cell(value)
 
 
 def metrics_table(flights: list[Flight]) -> str:
@@ -195,14 +135,14 @@ def metrics_table(flights: list[Flight]) -> str:
     rows = [
         ["status"] + [f.status for f in flights],
         ["message"] + [f.message for f in flights],
-        ["tuning parameters"] + [_cell(f.summary.get("tuning_parameters")) for f in flights],
+        ["tuning parameters"] + [cell(f.summary.get("tuning_parameters")) for f in flights],
     ]
     rows += [
         [label] + [_metric_cell(key, m.get(key)) for m in metrics]
         for label, key in (*labelled, *others)
         if any(key in m for m in metrics)
     ]
-    return _table(["metric"] + [f.title for f in flights], rows, "metrics")
+    return table(["metric"] + [f.title for f in flights], rows, "metrics")
 
 
 # --------------------------------------------------------------------------- run and compare figures
@@ -248,12 +188,12 @@ def time_series_figure(flights: list[Flight]) -> dict:
                     {
                         "type": "scatter",
                         "mode": "lines",
-                        "x": _rounded(flight.time_s[rows]),
-                        "y": _rounded(values[rows]),
+                        "x": rounded(flight.time_s[rows]),
+                        "y": rounded(values[rows]),
                         "name": flight.title if k == 0 and j == 0 else f"{flight.title} {col}",
                         "legendgroup": flight.law,
                         "showlegend": k == 0 and j == 0,
-                        "line": {"color": _law_color(i), "width": 1.4, "dash": dash},
+                        "line": {"color": law_color(i), "width": 1.4, "dash": dash},
                         "yaxis": axis,
                         "hovertemplate": f"{html.escape(col)} %{{y}}<extra>{html.escape(flight.title)}</extra>",
                     }
@@ -304,12 +244,12 @@ def trajectory_figure(flights: list[Flight]) -> dict:
             {
                 "type": "scatter3d",
                 "mode": "lines",
-                "x": _rounded(c["east_m"][rows]),
-                "y": _rounded(c["north_m"][rows]),
-                "z": _rounded(c["altitude_m"][rows]),
+                "x": rounded(c["east_m"][rows]),
+                "y": rounded(c["north_m"][rows]),
+                "z": rounded(c["altitude_m"][rows]),
                 "name": f"{flight.title} chaser",
-                "line": {"color": _law_color(i), "width": 4},
-                "customdata": _rounded(flight.time_s[rows]),
+                "line": {"color": law_color(i), "width": 4},
+                "customdata": rounded(flight.time_s[rows]),
                 "hovertemplate": "t %{customdata} s<br>east %{x} m<br>north %{y} m<br>alt %{z} m",
             }
         )
@@ -321,9 +261,9 @@ def trajectory_figure(flights: list[Flight]) -> dict:
             {
                 "type": "scatter3d",
                 "mode": "lines",
-                "x": _rounded(c["target_east_m"][rows]),
-                "y": _rounded(c["target_north_m"][rows]),
-                "z": _rounded(c["target_altitude_m"][rows]),
+                "x": rounded(c["target_east_m"][rows]),
+                "y": rounded(c["target_north_m"][rows]),
+                "z": rounded(c["target_altitude_m"][rows]),
                 "name": "target",
                 "line": {"color": TARGET_COLOR, "width": 4, "dash": "dash"},
             }

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from smigc.outputs.report import _cell, _law_color, _rounded, _table, scenario_table
+from smigc.outputs.html import cell, law_color, rounded, scenario_table, table
 from smigc.outputs.rundir import RunFolder, law_title
 from smigc.outputs.status_colors import status_colors
 
@@ -37,11 +37,11 @@ def _histogram_figure(frame, laws: list[str], column: str, title: str) -> dict:
             data.append(
                 {
                     "type": "bar",
-                    "x": _rounded(centers),
+                    "x": rounded(centers),
                     "y": counts.tolist(),
                     "width": float(edges[1] - edges[0]),
                     "name": f"{law_title(law)} ({len(values[law])} settled, {never} never)",
-                    "marker": {"color": _law_color(i)},
+                    "marker": {"color": law_color(i)},
                     "opacity": 0.65,
                 }
             )
@@ -67,7 +67,7 @@ def _rates_figure(summary: dict, laws: list[str]) -> dict:
                 "x": [law_title(law) for law in laws],
                 "y": [by.get(law, {}).get(key) for law in laws],
                 "name": label,
-                "text": [_cell(by.get(law, {}).get(key)) for law in laws],
+                "text": [cell(by.get(law, {}).get(key)) for law in laws],
                 "textposition": "auto",
             }
         )
@@ -131,24 +131,24 @@ def campaign_sections(run: RunFolder) -> tuple[str, list[tuple[str, str, dict]]]
         rows.append(
             [
                 law_title(law),
-                _cell(s.get("engagements", int((frame["controller"] == law).sum()))),
-                _cell(s.get("completed")),
-                _cell(s.get("convergence_rate")),
-                _cell(s.get("convergence_rate_5deg")),
-                _cell(s.get("departures_by_reason") or "none"),
-                _cell(s.get("not_flown_by_reason") or "none"),
+                cell(s.get("engagements", int((frame["controller"] == law).sum()))),
+                cell(s.get("completed")),
+                cell(s.get("convergence_rate")),
+                cell(s.get("convergence_rate_5deg")),
+                cell(s.get("departures_by_reason") or "none"),
+                cell(s.get("not_flown_by_reason") or "none"),
             ]
         )
-    table = _table(
+    summary_table = table(
         ["law", "engagements", "completed", "rate LOS < 1 deg", "rate LOS < 5 deg", "departures", "not flown"],
         rows,
         "metrics",
     )
     disp = summary.get("dispersions") or (run.extra.get("campaign") or {}).get("dispersions") or {}
-    disp_table = _table(["dispersed parameter", "distribution"], [[k, _cell(v)] for k, v in disp.items()], "scenario")
+    disp_table = table(["dispersed parameter", "distribution"], [[k, cell(v)] for k, v in disp.items()], "scenario")
     title = f"{run.name}: Monte Carlo campaign, {len(frame)} flights, seed {summary.get('seed', 'n/a')}"
     body: list[tuple[str, str, dict]] = [
-        ("html", "Campaign summary", table),
+        ("html", "Campaign summary", summary_table),
         ("plot", "rates", _rates_figure(summary, laws)),
         ("plot", "departures", _departures_figure(frame, laws)),
     ]

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from smigc.outputs.envelope_plots import shared_limits
-from smigc.outputs.report import _cell, _law_color, _rounded, _table, scenario_table
+from smigc.outputs.html import cell, law_color, rounded, scenario_table, table
 from smigc.outputs.rundir import RunFolder, law_title
 
 BEARING_PATH = "geometry.los_bearing_deg"
@@ -178,7 +178,7 @@ def _map_figure(run: RunFolder, laws: list[str], metric: str, label: str, title:
             ]
             for j in range(len(iy))
         ]
-        z = [_rounded(row) for row in V]
+        z = [rounded(row) for row in V]
         data.append(
             {
                 "type": "heatmap",
@@ -302,14 +302,14 @@ def _line_figure(run: RunFolder, laws: list[str], metric: str, label: str, title
     for n_law, law in enumerate(laws):
         v, reasons, status, message = _law_grid(frame, law, metric, captured_only, (len(xs_all),))
         raw = _law_grid(frame, law, metric, False, (len(xs_all),))[0]
-        color = _law_color(n_law)
+        color = law_color(n_law)
         captured = int((reasons == "captured").sum())
         data.append(
             {
                 "type": "scatter",
                 "mode": "lines+markers",
                 "x": xs_all,
-                "y": _rounded(v),
+                "y": rounded(v),
                 "name": f"{law_title(law)} ({captured}/{int((frame['controller'] == law).sum())} captured)",
                 "legendgroup": law,
                 "line": {"color": color, "width": 2},
@@ -335,7 +335,7 @@ def _line_figure(run: RunFolder, laws: list[str], metric: str, label: str, title
                 "type": "scatter",
                 "mode": "text",
                 "x": [xs_all[i] for i in failing],
-                "y": _rounded(np.array(ys)),
+                "y": rounded(np.array(ys)),
                 "text": [reasons_info.get(reasons[i], ("?", ""))[0] for i in failing],
                 "textfont": {"color": color, "size": 13},
                 "name": f"{law_title(law)} not captured",
@@ -404,15 +404,15 @@ def _summary_table(run: RunFolder, laws: list[str]) -> str:
                 str(n),
                 str(captured),
                 "n/a" if fraction is None else f"{100 * fraction:.1f} %",
-                _cell(s.get("median_capture_time_s")),
-                f"{_cell(ct.get('p25'))} - {_cell(ct.get('p75'))}" if ct else "n/a",
-                _cell(failures or "none"),
+                cell(s.get("median_capture_time_s")),
+                f"{cell(ct.get('p25'))} - {cell(ct.get('p75'))}" if ct else "n/a",
+                cell(failures or "none"),
                 f"{front.get('captured', 'n/a')}/{front.get('cells', 'n/a')}" if front else "n/a",
-                _cell((s.get("peak_alpha_deg") or {}).get("max_captured")),
-                _cell((s.get("peak_load_factor_g") or {}).get("max_captured")),
+                cell((s.get("peak_alpha_deg") or {}).get("max_captured")),
+                cell((s.get("peak_load_factor_g") or {}).get("max_captured")),
             ]
         )
-    return _table(
+    return table(
         [
             "law",
             "cells",
@@ -433,12 +433,12 @@ def _summary_table(run: RunFolder, laws: list[str]) -> str:
 def _criterion_table(run: RunFolder) -> str:
     summary = run.summary
     crit = summary.get("capture_criterion") or {}
-    rows = [[f"capture: {k}", _cell(v)] for k, v in crit.items()]
-    rows += [[f"stop limit: {k}", _cell(v)] for k, v in (summary.get("stop_limits") or {}).items()]
+    rows = [[f"capture: {k}", cell(v)] for k, v in crit.items()]
+    rows += [[f"stop limit: {k}", cell(v)] for k, v in (summary.get("stop_limits") or {}).items()]
     for key in ("late_window_start_s", "runner", "wall_time_s", "smigc_version"):
         if key in summary:
-            rows.append([key, _cell(summary[key])])
-    return _table(["", "value"], rows, "scenario")
+            rows.append([key, cell(summary[key])])
+    return table(["", "value"], rows, "scenario")
 
 
 def _axes_table(run: RunFolder) -> str:
@@ -449,7 +449,7 @@ def _axes_table(run: RunFolder) -> str:
         rows.append(
             [a["path"], str(len(values)), ", ".join(_fmt_value(v) for v in shown), str(a.get("measured_from", ""))]
         )
-    return _table(["axis", "values", "", "measured from"], rows, "scenario")
+    return table(["axis", "values", "", "measured from"], rows, "scenario")
 
 
 def _reasons_table(run: RunFolder) -> str:
@@ -458,7 +458,7 @@ def _reasons_table(run: RunFolder) -> str:
         [letter, key, description, str(int((frame["reason"] == key).sum()))]
         for key, (letter, description) in _reasons(run.summary).items()
     ]
-    return _table(["letter", "reason", "what it means", "cells (all laws)"], rows, "scenario")
+    return table(["letter", "reason", "what it means", "cells (all laws)"], rows, "scenario")
 
 
 def envelope_sections(run: RunFolder) -> tuple[str, list[tuple[str, str, object]]]:
