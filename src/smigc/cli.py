@@ -339,7 +339,11 @@ def _cmd_replay(args) -> int:
     meta = src / mc.CAMPAIGN_FILE
     if not meta.is_file():
         raise ValueError(f"{src}: not a campaign folder ({mc.CAMPAIGN_FILE} missing)")
-    campaign = mc.Campaign.from_json(json.loads(meta.read_text()))
+    try:
+        campaign = mc.Campaign.from_json(json.loads(meta.read_text()))
+    except (KeyError, TypeError, AttributeError, json.JSONDecodeError) as exc:
+        what = f"it has no {exc.args[0]!r}" if isinstance(exc, KeyError) else str(exc).splitlines()[0]
+        raise ValueError(f"{meta}: not a campaign file smigc wrote ({what})") from None
     law = args.controller or campaign.controllers[0]
     if law not in campaign.controllers:
         raise ValueError(f"--controller {law}: the campaign flew {', '.join(campaign.controllers)}")

@@ -20,6 +20,8 @@ from pydantic import BaseModel
 from smigc.scenario import Scenario, scenario_from_dict, section_model, section_type
 
 KINDS = ("uniform", "normal", "choice")
+NORMAL_REACH = 10.0
+"""A normal's draws stay within this many sigmas of its mean (numpy's 64-bit draws reach about 9)."""
 
 
 @dataclass(frozen=True)
@@ -119,14 +121,18 @@ def parse_dispersions(table: dict, *, source: str = "dispersions") -> tuple[Disp
                 raise ValueError(f"{where}: uniform takes [low, high]")
             lo, hi = (_number(a, where) for a in args)
             if lo > hi:
-                raise ValueError(f"{where}: uniform low {lo} is greater than high {hi}")
+                raise ValueError(f"{where}: uniform low {lo:g} is greater than high {hi:g}")
+            if not math.isfinite(hi - lo):
+                raise ValueError(f"{where}: uniform [{lo:g}, {hi:g}] is wider than the largest float")
             args = (lo, hi)
         elif kind == "normal":
             if len(args) != 2:
                 raise ValueError(f"{where}: normal takes [mean, sigma]")
             mu, sigma = (_number(a, where) for a in args)
             if sigma < 0.0:
-                raise ValueError(f"{where}: normal sigma must be >= 0, got {sigma}")
+                raise ValueError(f"{where}: normal sigma must be >= 0, got {sigma:g}")
+            if not math.isfinite(abs(mu) + NORMAL_REACH * sigma):
+                raise ValueError(f"{where}: normal [{mu:g}, {sigma:g}] draws beyond the largest float")
             args = (mu, sigma)
         else:
             if not args:
@@ -192,4 +198,7 @@ def check_against(base: Scenario, dispersions: tuple[Dispersion, ...], *, source
                 scenario_from_dict(data)
             except ValueError as exc:
                 msg = str(exc).split(": ", 1)[-1]
-                raise ValueError(f"{source}: dispersions.{d.path}: value {value!r} does not fit: {msg}") from None
+                if d.kind != "choice" and "expected an integer" in msg:
+                    msg += f"; {d.kind} draws real numbers: give an integer field a choice = [...]"
+                shown = f"{value:g}" if isinstance(value, float) else repr(value)
+                raise ValueError(f"{source}: dispersions.{d.path}: value {shown} does not fit: {msg}") from None

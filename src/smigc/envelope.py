@@ -174,9 +174,10 @@ def range_values(start: float, stop: float, step: float, label: str = "axis") ->
         raise _axis_error(label, f"step must be > 0, got {step:g}")
     if start > stop:
         raise _axis_error(label, f"start {start:g} is greater than stop {stop:g}")
-    n = math.floor((stop - start) / step + 1e-9) + 1
-    if n > 1_000_000:
-        raise _axis_error(label, f"{n:,} values; at most 1,000,000")
+    count = (stop - start) / step + 1e-9
+    if not count < 1_000_000:  # (also infinite or NaN: a span or a step beyond the floats)
+        raise _axis_error(label, f"{count:.6g} values from {start:g} to {stop:g} by {step:g}; at most 1,000,000")
+    n = math.floor(count) + 1
     values = [round(start + i * step, 10) for i in range(n)]
     if abs(values[-1] - stop) <= 1e-9 * max(1.0, abs(stop)):
         values[-1] = float(stop)

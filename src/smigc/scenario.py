@@ -17,7 +17,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig, check_against_run
-from smigc.config_base import Finite, NonNegative, Positive, _Strict
+from smigc.config_base import MAX_ALTITUDE_M, MAX_DISTANCE_M, Angle, Position, Positive, _Strict, between
 from smigc.laws.interface import Law, LawError
 from smigc.laws.range_keeper import RangeKeeper
 from smigc.laws.registry import canonical_name, known_laws, law_class
@@ -25,36 +25,52 @@ from smigc.laws.registry import canonical_name, known_laws, law_class
 PRESETS = ("paper", "paper-dispersed")
 MAX_STEPS = 2_000_000
 """Most steps in one run: the history (about 300 bytes a step) then stays under 1 GB."""
+MAX_DURATION_S = 100_000.0
+"""The longest run, s: MAX_STEPS of the longest step, 0.05 s (times in a scenario are bounded by it)."""
+
+MAX_CHASER_SPEED_MPS = 340.0
+"""Mach 1 at sea level, where the F-16's thrust tables end."""
+MAX_TARGET_SPEED_MPS = 1000.0
+"""The point-mass target's speed bound, about Mach 3."""
+MAX_TURN_RATE_DPS = 90.0
+"""The target's turn rate bound (24 g at 154 m/s)."""
+MAX_GAIN_PER_S = 100.0
+"""The range keeper's gains, 1/s (the plant's rate is 100 Hz)."""
+MAX_DECEL_MPS2 = 100.0
+"""The range keeper's braking deceleration bound, about 10 g."""
+MIN_MODEL_SCALE, MAX_MODEL_SCALE = 0.1, 10.0
+"""Model-error scales: a tenth to ten times the model the controller assumes."""
 
 
 class ChaserConfig(_Strict):
     """The chaser (F-16) starts trimmed in wings-level flight at this point and speed."""
 
-    north_m: Finite = -2000.0
-    east_m: Finite = -2000.0
-    altitude_m: Annotated[float, Field(strict=True, ge=0.0, le=15240.0, allow_inf_nan=False)] = 524.0
-    speed_mps: Positive = 154.0
-    heading_deg: Finite = 0.0
+    north_m: Position = -2000.0
+    east_m: Position = -2000.0
+    altitude_m: between(ge=0.0, le=MAX_ALTITUDE_M) = 524.0
+    speed_mps: between(gt=0.0, le=MAX_CHASER_SPEED_MPS) = 154.0
+    """Up to Mach 1 at sea level, where the thrust tables end (higher up the trim refuses Mach > 1)."""
+    heading_deg: Angle = 0.0
 
 
 class ManeuverConfig(_Strict):
     """Target manoeuvre: straight, constant turn, or sinusoidal weave (turn rate, deg/s)."""
 
     kind: Literal["straight", "turn", "weave"] = "straight"
-    turn_rate_dps: Finite = 0.0
-    start_s: NonNegative = 0.0
-    period_s: Positive = 20.0
+    turn_rate_dps: between(ge=-MAX_TURN_RATE_DPS, le=MAX_TURN_RATE_DPS) = 0.0
+    start_s: between(ge=0.0, le=MAX_DURATION_S) = 0.0
+    period_s: between(ge=1.0, le=MAX_DURATION_S) = 20.0
 
 
 class TargetConfig(_Strict):
     """The target: a point mass at constant speed."""
 
-    north_m: Finite = 200.0
-    east_m: Finite = 0.0
-    altitude_m: NonNegative = 1524.0
-    speed_mps: Positive = 154.0
-    heading_deg: Finite = 0.0
-    flight_path_deg: Annotated[float, Field(strict=True, gt=-90.0, lt=90.0, allow_inf_nan=False)] = 0.0
+    north_m: Position = 200.0
+    east_m: Position = 0.0
+    altitude_m: between(ge=0.0, le=MAX_ALTITUDE_M) = 1524.0
+    speed_mps: between(gt=0.0, le=MAX_TARGET_SPEED_MPS) = 154.0
+    heading_deg: Angle = 0.0
+    flight_path_deg: between(gt=-90.0, lt=90.0) = 0.0
     maneuver: ManeuverConfig = ManeuverConfig()
 
 
@@ -77,6 +93,12 @@ class ControllerConfig(_Strict):
                 name = key if key == "kind" else canonical_name(key)
                 if name != "kind" and not isinstance(value, dict):
                     raise ValueError(f"controller.{key} must be a table of the law's parameters, got {value!r}")
+                if name in out:
+                    first = next(k for k in data if k != key and canonical_name(k) == name)
+                    raise ValueError(
+                        f"[controller.{first}] and [controller.{key}] both hold the parameters of law {name}: "
+                        "give one table"
+                    )
                 out[name] = value
             return out
         return data
@@ -89,10 +111,10 @@ class ControllerConfig(_Strict):
 class RangeKeeperConfig(_Strict):
     """Range keeper (throttle): desired range and the braking profile's constants."""
 
-    desired_range_m: Positive = 200.0
-    range_gain_per_s: Positive = 0.1
-    speed_gain_per_s: Positive = 0.5
-    braking_decel_mps2: Positive = 0.8
+    desired_range_m: between(gt=0.0, le=MAX_DISTANCE_M) = 200.0
+    range_gain_per_s: between(gt=0.0, le=MAX_GAIN_PER_S) = 0.1
+    speed_gain_per_s: between(gt=0.0, le=MAX_GAIN_PER_S) = 0.5
+    braking_decel_mps2: between(gt=0.0, le=MAX_DECEL_MPS2) = 0.8
 
 
 class GeometryConfig(_Strict):
@@ -104,9 +126,9 @@ class GeometryConfig(_Strict):
     los_elevation_deg: positive when the target is above the chaser.
     """
 
-    range_m: Positive | None = None
-    los_bearing_deg: Finite | None = None
-    los_elevation_deg: Annotated[float, Field(strict=True, ge=-90.0, le=90.0, allow_inf_nan=False)] | None = None
+    range_m: between(gt=0.0, le=MAX_DISTANCE_M) | None = None
+    los_bearing_deg: Angle | None = None
+    los_elevation_deg: between(ge=-90.0, le=90.0) | None = None
 
 
 class ModelErrorConfig(_Strict):
@@ -114,26 +136,31 @@ class ModelErrorConfig(_Strict):
 
     aero_scale multiplies all six aerodynamic coefficients of the plant, control_scale its
     moment control derivatives, mass_scale and inertia_scale its mass and inertias. The
-    controller always uses the nominal model. All 1.0: no model error.
+    controller always uses the nominal model. All 1.0: no model error. Each is within
+    MIN_MODEL_SCALE..MAX_MODEL_SCALE (a tenth to ten times the model).
     """
 
-    aero_scale: Positive = 1.0
-    control_scale: Positive = 1.0
-    mass_scale: Positive = 1.0
-    inertia_scale: Positive = 1.0
+    aero_scale: between(ge=MIN_MODEL_SCALE, le=MAX_MODEL_SCALE) = 1.0
+    control_scale: between(ge=MIN_MODEL_SCALE, le=MAX_MODEL_SCALE) = 1.0
+    mass_scale: between(ge=MIN_MODEL_SCALE, le=MAX_MODEL_SCALE) = 1.0
+    inertia_scale: between(ge=MIN_MODEL_SCALE, le=MAX_MODEL_SCALE) = 1.0
 
 
 class SensorConfig(_Strict):
-    """1-sigma white noise on the chaser states the controller sees (seeded, reproducible)."""
+    """1-sigma white noise on the chaser states the controller sees (seeded, reproducible).
+
+    Each sigma is bounded by the size of what it blurs: speed 100 m/s, angle of attack and
+    sideslip 45 deg (the tables' span), attitude 180 deg, rates 360 deg/s, position 10 km.
+    """
 
     seed: Annotated[int, Field(strict=True, ge=0, lt=2**52)] = 0
     """Below 2**52 so that it travels exactly in the engine's float64 parameter vector."""
-    speed_mps: NonNegative = 0.0
-    alpha_beta_deg: NonNegative = 0.0
-    attitude_deg: NonNegative = 0.0
-    rates_dps: NonNegative = 0.0
-    position_m: NonNegative = 0.0
-    latency_s: NonNegative = 0.0
+    speed_mps: between(ge=0.0, le=100.0) = 0.0
+    alpha_beta_deg: between(ge=0.0, le=45.0) = 0.0
+    attitude_deg: between(ge=0.0, le=180.0) = 0.0
+    rates_dps: between(ge=0.0, le=360.0) = 0.0
+    position_m: between(ge=0.0, le=10_000.0) = 0.0
+    latency_s: between(ge=0.0, le=MAX_DURATION_S) = 0.0
     """Transport delay on everything the law measures, s (a whole number of plant steps)."""
     sample_rate_hz: Positive | None = None
     """The law's (and the throttle's) rate; None: every plant step. Commands are held between samples."""
@@ -142,22 +169,25 @@ class SensorConfig(_Strict):
 class SimulationConfig(_Strict):
     """Fixed-step RK4 settings."""
 
-    duration_s: Positive = 130.0
-    step_s: Annotated[float, Field(strict=True, gt=0.0, le=0.05, allow_inf_nan=False)] = 0.01
+    duration_s: between(gt=0.0, le=MAX_DURATION_S) = 130.0
+    """At most MAX_STEPS steps of step_s."""
+    step_s: between(gt=0.0, le=0.05) = 0.01
     actuators: Annotated[bool, Field(strict=True)] = True
-    xcg: Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=False)] = 0.35
+    xcg: between(ge=0.0, le=1.0) = 0.35
     tables: Literal["textbook", "aerobench"] = "textbook"
 
     @model_validator(mode="after")
     def _whole_steps(self):
-        n = round(self.duration_s / self.step_s)
-        if n > MAX_STEPS:
+        steps = self.duration_s / self.step_s
+        if steps > MAX_STEPS + 0.5:
+            count = f"{round(steps):,}" if steps < 1e9 else f"{steps:.6g}"
             raise ValueError(
-                f"duration_s {self.duration_s} at step_s {self.step_s} is {n:,} steps; at most {MAX_STEPS:,} "
-                "per run (a history row per step must fit in memory)"
+                f"duration_s {self.duration_s:g} at step_s {self.step_s:g} is {count} steps; at most "
+                f"{MAX_STEPS:,} per run (a history row per step must fit in memory)"
             )
+        n = round(steps)
         if n < 1 or abs(n * self.step_s - self.duration_s) > 1e-6 * self.step_s:
-            raise ValueError(f"duration_s ({self.duration_s}) must be a whole number of steps of {self.step_s} s")
+            raise ValueError(f"duration_s ({self.duration_s:g}) must be a whole number of steps of {self.step_s:g} s")
         return self
 
     @property
@@ -170,9 +200,9 @@ class SiteConfig(_Strict):
     """Where the flat-earth origin (north = east = altitude = 0) lies on the WGS-84 ellipsoid,
     for exports such as Tacview ACMI. Default: over the Gulf of Mexico, off Eglin AFB, at sea level."""
 
-    latitude_deg: Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)] = 30.0
-    longitude_deg: Annotated[float, Field(ge=-180.0, le=180.0, allow_inf_nan=False)] = -86.5
-    ground_elevation_m: Annotated[float, Field(ge=-500.0, le=9000.0, allow_inf_nan=False)] = 0.0
+    latitude_deg: between(ge=-90.0, le=90.0) = 30.0
+    longitude_deg: between(ge=-180.0, le=180.0) = -86.5
+    ground_elevation_m: between(ge=-500.0, le=9000.0) = 0.0
 
 
 class Scenario(_Strict):
@@ -197,19 +227,21 @@ class Scenario(_Strict):
         sim, sens = self.simulation, self.sensors
         check_against_run(self.gust, sim.duration_s, self.chaser.speed_mps, wind=self.wind)
         if sens.latency_s > sim.duration_s:
-            raise ValueError(f"sensors.latency_s: {sens.latency_s} s is longer than the run ({sim.duration_s} s)")
+            raise ValueError(f"sensors.latency_s: {sens.latency_s:g} s is longer than the run ({sim.duration_s:g} s)")
         if abs(round(sens.latency_s / sim.step_s) * sim.step_s - sens.latency_s) > 1e-9:
-            raise ValueError(f"sensors.latency_s: {sens.latency_s} s must be a whole number of steps of {sim.step_s} s")
+            raise ValueError(
+                f"sensors.latency_s: {sens.latency_s:g} s must be a whole number of steps of {sim.step_s:g} s"
+            )
         if sens.sample_rate_hz is not None:
             plant_hz = 1.0 / sim.step_s
             if sens.sample_rate_hz > plant_hz * (1 + 1e-9):
                 raise ValueError(
-                    f"sensors.sample_rate_hz: {sens.sample_rate_hz} Hz is above the plant's rate ({plant_hz:g} Hz)"
+                    f"sensors.sample_rate_hz: {sens.sample_rate_hz:g} Hz is above the plant's rate ({plant_hz:g} Hz)"
                 )
             n = round(plant_hz / sens.sample_rate_hz)
             if abs(n / plant_hz - 1.0 / sens.sample_rate_hz) > 1e-9:
                 raise ValueError(
-                    f"sensors.sample_rate_hz: {sens.sample_rate_hz} Hz must divide the plant's rate ({plant_hz:g} Hz)"
+                    f"sensors.sample_rate_hz: {sens.sample_rate_hz:g} Hz must divide the plant's rate ({plant_hz:g} Hz)"
                 )
         return self
 

@@ -16,14 +16,31 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
-from smigc.config_base import Finite, NonNegative, Positive, _Strict
+from smigc.config_base import MAX_ALTITUDE_M, Angle, NonNegative, Positive, _Strict, between
 
-Seed = Annotated[int, Field(ge=0, lt=2**52)]
+Seed = Annotated[int, Field(strict=True, ge=0, lt=2**52)]
 
 F16_WINGSPAN_M = 9.144
 """The Stevens & Lewis F-16's span, b = 30 ft, used by the angular gust filters."""
+
+MAX_WIND_MPS = 100.0
+"""Steady horizontal wind bound (about 200 kt, beyond any hurricane's)."""
+MAX_VERTICAL_WIND_MPS = 50.0
+"""Steady vertical wind bound (the strongest thunderstorm updrafts)."""
+MAX_ROUGHNESS_M = 10.0
+"""Log-law roughness length bound (z0 of the roughest terrain is about 3 m)."""
+MAX_SIGMA_MPS = 30.0
+"""Explicit turbulence intensity bound (MIL-HDBK-1797's severe sigma stays below 10 m/s)."""
+MAX_SCALE_LENGTH_M = 10_000.0
+"""Explicit turbulence scale length bound (the standard's lengths stay below 800 m)."""
+MAX_WINGSPAN_M = 100.0
+"""Span bound for the rotary gust filters."""
+MAX_GUST_MPS = 50.0
+"""Discrete gust amplitude bound, either sign."""
+Component = Annotated[float, Field(strict=True, ge=-1e6, le=1e6, allow_inf_nan=False)]
+"""A component of a direction vector (normalised; bounded so that its norm cannot overflow)."""
 
 
 class WindConfig(_Strict):
@@ -34,27 +51,28 @@ class WindConfig(_Strict):
     not sheared.
     """
 
-    speed_mps: NonNegative = 0.0
-    from_deg: Finite = 0.0
-    vertical_mps: Finite = 0.0
+    speed_mps: between(ge=0.0, le=MAX_WIND_MPS) = 0.0
+    from_deg: Angle = 0.0
+    """Refused beyond one turn either way (-360..360 deg), never normalised."""
+    vertical_mps: between(ge=-MAX_VERTICAL_WIND_MPS, le=MAX_VERTICAL_WIND_MPS) = 0.0
     """Positive up (an updraft); the block reports it as ``wind_down = -vertical``."""
     shear: Literal["none", "power", "log"] = "none"
-    reference_altitude_m: Positive = 6.096
+    reference_altitude_m: between(gt=0.0, le=MAX_ALTITUDE_M) = 6.096
     """Altitude at which ``speed_mps`` holds under shear: 20 ft, MIL-F-8785C's W20 height."""
-    shear_exponent: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = 1.0 / 7.0
+    shear_exponent: between(gt=0.0, le=1.0) = 1.0 / 7.0
     """Power law W(h) = W_ref (h / h_ref)^exponent; 1/7 is the neutral-stability value."""
-    roughness_length_m: Positive = 0.6096
+    roughness_length_m: between(gt=0.0, le=MAX_ROUGHNESS_M) = 0.6096
     """Log law W(h) = W_ref ln(h / z0) / ln(h_ref / z0); MIL-F-8785C: z0 = 2 ft (0.15 ft in
     flight phase C)."""
-    shear_ceiling_m: Positive | None = None
+    shear_ceiling_m: between(gt=0.0, le=MAX_ALTITUDE_M) | None = None
     """Above this altitude the sheared wind stays at its value there (none: no ceiling)."""
 
     @model_validator(mode="after")
     def _roughness_below_reference(self):
         if self.shear == "log" and self.roughness_length_m >= self.reference_altitude_m:
             raise ValueError(
-                f"roughness_length_m ({self.roughness_length_m} m) must be below reference_altitude_m "
-                f"({self.reference_altitude_m} m) for the log law"
+                f"roughness_length_m ({self.roughness_length_m:g} m) must be below reference_altitude_m "
+                f"({self.reference_altitude_m:g} m) for the log law"
             )
         return self
 
@@ -69,12 +87,12 @@ class TurbulenceConfig(_Strict):
 
     model: Literal["dryden", "von-karman", "none"] = "dryden"
     intensity: Literal["light", "moderate", "severe"] | None = None
-    sigma_mps: NonNegative | None = None
-    length_m: Positive | None = None
+    sigma_mps: between(ge=0.0, le=MAX_SIGMA_MPS) | None = None
+    length_m: between(gt=0.0, le=MAX_SCALE_LENGTH_M) | None = None
     angular: bool = True
     """The rotary gusts p_g, q_g, r_g (MIL-F-8785C 3.7.2.2)."""
     seed: Seed = 0
-    wingspan_m: Positive = F16_WINGSPAN_M
+    wingspan_m: between(gt=0.0, le=MAX_WINGSPAN_M) = F16_WINGSPAN_M
     update_every_steps: Annotated[int, Field(strict=True, ge=1, le=10)] = 2
     """The disturbance block runs every this many plant steps, its output held in between: 2 at
     the plant's 100 Hz updates the disturbance at 50 Hz (content to 25 Hz, far above the F-16's
@@ -103,7 +121,7 @@ class TurbulenceConfig(_Strict):
         wingspan = info.data.get("wingspan_m")
         if spacing is not None and wingspan is not None and spacing > wingspan:
             raise ValueError(
-                f"{spacing} m is longer than wingspan_m ({wingspan} m): the rotary gusts' shortest "
+                f"{spacing:g} m is longer than wingspan_m ({wingspan:g} m): the rotary gusts' shortest "
                 "scale, 3b/π, would span less than one sample"
             )
         return spacing
@@ -131,10 +149,13 @@ class GustConfig(_Strict):
     vector (normalised; the amplitude carries the sign).
     """
 
+    model_config = ConfigDict(strict=False)
+    """Lax only so that a TOML list is a ``direction`` tuple: every field is strict on its own."""
+
     start_s: NonNegative = 0.0
     length_m: Positive = 120.0
-    amplitude_mps: Finite = 5.0
-    direction: Literal["u", "v", "w"] | tuple[Finite, Finite, Finite] = "w"
+    amplitude_mps: between(ge=-MAX_GUST_MPS, le=MAX_GUST_MPS) = 5.0
+    direction: Literal["u", "v", "w"] | tuple[Component, Component, Component] = "w"
     shape: Literal["one-minus-cosine", "ramp"] = "one-minus-cosine"
 
     @model_validator(mode="after")
@@ -179,20 +200,20 @@ def check_against_run(
     if wind is not None and wind.shear != "none" and wind.shear_ceiling_m is not None:
         if wind.shear_ceiling_m <= wind.reference_altitude_m:
             raise ValueError(
-                f"wind.shear_ceiling_m: {wind.shear_ceiling_m} m must be above reference_altitude_m "
-                f"({wind.reference_altitude_m} m)"
+                f"wind.shear_ceiling_m: {wind.shear_ceiling_m:g} m must be above reference_altitude_m "
+                f"({wind.reference_altitude_m:g} m)"
             )
     if gust is None:
         return
     if not (duration_s > 0.0 and math.isfinite(duration_s)):
-        raise ValueError(f"simulation.duration_s: {duration_s} s must be positive and finite")
+        raise ValueError(f"simulation.duration_s: {duration_s:g} s must be positive and finite")
     if not (airspeed_mps > 0.0 and math.isfinite(airspeed_mps)):
-        raise ValueError(f"chaser.speed_mps: {airspeed_mps} m/s must be positive and finite")
+        raise ValueError(f"chaser.speed_mps: {airspeed_mps:g} m/s must be positive and finite")
     if gust.start_s >= duration_s:
-        raise ValueError(f"gust.start_s: {gust.start_s} s is not before the end of the run ({duration_s} s)")
+        raise ValueError(f"gust.start_s: {gust.start_s:g} s is not before the end of the run ({duration_s:g} s)")
     flown_m = (duration_s - gust.start_s) * airspeed_mps
     if gust.length_m > flown_m:
         raise ValueError(
-            f"gust.length_m: {gust.length_m} m is longer than the {flown_m:.0f} m flown between start_s "
-            f"({gust.start_s} s) and the end of the run ({duration_s} s) at {airspeed_mps} m/s"
+            f"gust.length_m: {gust.length_m:g} m is longer than the {flown_m:.0f} m flown between start_s "
+            f"({gust.start_s:g} s) and the end of the run ({duration_s:g} s) at {airspeed_mps:g} m/s"
         )
