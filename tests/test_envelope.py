@@ -283,6 +283,7 @@ def test_chunked_run_equals_batch_and_resumes(tmp_path):
         ("collision", math.nan, "collision"),
         ("singular_control", math.nan, "singular"),
         ("law_stop", math.nan, "law_stop"),
+        ("law_error", math.nan, "law_stop"),
         ("untrimmable", math.nan, "not_flown"),
     ],
 )

@@ -23,9 +23,9 @@ from smigc import block
 from smigc import engine as E
 from smigc.f16.tables import packed_tables
 from smigc.metrics import METRIC_NAMES, metrics_from_accumulators
-from smigc.result import Result, Status, channels_from_history, status_from_code
+from smigc.result import Result, channels_from_history, status_from_code
 from smigc.scenario import Scenario
-from smigc.sim import LATE_WINDOW_START_S, ensure_compiled, pack, stop_message
+from smigc.sim import LATE_WINDOW_START_S, ensure_compiled, outcome, pack
 
 SUB_BATCH = 512
 """Engagements per compiled call: bounds history memory and paces the progress bar."""
@@ -240,12 +240,8 @@ def _fly(members, packed, scenarios, T, histories, status, messages, controllers
     hist = np.zeros((m, rows if histories else 0, E.H_SIZE))
     fly_arrays(type(law0).compiled_step(), S, C, P, T, LP, LS, AP, AS, M, rows, hist)
     for j, i in enumerate(members):
-        code = int(M[j, E.M_STATUS])
-        st = status_from_code(code)
         law = packed[i].controller
-        status[i] = code
-        stop = None if st == Status.COMPLETED else float(M[j, E.M_STOP_TIME])
-        messages[i] = stop_message(st, stop, law, code)
+        status[i], messages[i] = outcome(packed[i], M[j], T)
         controllers[i] = law.name
         tuning[i] = law.tuning_parameters
         dt = scenarios[i].simulation.step_s

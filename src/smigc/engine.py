@@ -109,6 +109,7 @@ STATUS_NONFINITE = st.NON_FINITE
 STATUS_PITCH = st.PITCH
 STATUS_COLLISION = st.COLLISION
 STATUS_TARGET_ABEAM = st.TARGET_ABEAM
+STATUS_LAW_ERROR = st.LAW_ERROR
 
 (
     H_TIME,
@@ -179,8 +180,13 @@ units, :mod:`smigc.air.kernels`), then the law's DIAG_SIZE diagnostics (its own 
     M_PREV_RUD,
     M_LAST_BAD_LOS02,
     M_STOP_LOS,
-) = range(27)
-M_SIZE = 27
+    M_LAW_CODE,
+    M_LAW_RAISE,
+) = range(29)
+M_SIZE = 29
+"""Online metrics, then what a law error was: M_LAW_CODE is 0, or after a LAW_ERROR stop the code
+the law returned (NaN: its step raised); M_LAW_RAISE, 0 unless set before a flight, lets the step's
+exception out of the loop (for :func:`smigc.sim.law_error_detail`'s replay, which reads it)."""
 
 (C_THROTTLE, C_DISTANCE, C_CMD) = range(3)
 C_DIAG = C_CMD + 3
@@ -605,14 +611,27 @@ def _all_finite(a):
 
 
 @njit(cache=_CACHE, inline="always")
-def _law_status(code, cmd):
-    """The run's status after the law's step: its stop code, NON_FINITE for a NaN command, or RUNNING."""
-    if code != st.OK:
+def _law_status(law, seen, LP, LS, T, cmd, diag, M):
+    """Call the law's step; the run's status after it: RUNNING, NON_FINITE for a NaN command, a
+    stop code a law may return (``st.LAW_RETURNABLE``, or its own from ``st.LAW_CUSTOM`` up), or
+    LAW_ERROR when the step raised (M_LAW_CODE NaN) or returned any other code (in M_LAW_CODE)."""
+    if M[M_LAW_RAISE] != 0.0:
+        code = law(seen, LP, LS, T, cmd, diag)
+    else:
+        try:
+            code = law(seen, LP, LS, T, cmd, diag)
+        except Exception:
+            M[M_LAW_CODE] = np.nan
+            return STATUS_LAW_ERROR
+    if code == st.OK:
+        for i in range(3):
+            if not math.isfinite(cmd[i]):
+                return STATUS_NONFINITE
+        return STATUS_RUNNING
+    if code >= st.LAW_CUSTOM or code == st.SINGULAR or code == st.NON_FINITE or code == st.TARGET_ABEAM:
         return code
-    for i in range(3):
-        if not math.isfinite(cmd[i]):
-            return STATUS_NONFINITE
-    return STATUS_RUNNING
+    M[M_LAW_CODE] = code
+    return STATUS_LAW_ERROR
 
 
 @njit(cache=_CACHE)
@@ -796,7 +815,7 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     W[W_GIVEN] = 0.0
     seen = _delayed(C, obs, k, latency)
     if status == STATUS_RUNNING and law_now:
-        status = _law_status(law(seen, LP, LS, T, cmd, diag), cmd)
+        status = _law_status(law, seen, LP, LS, T, cmd, diag, M)
         if status == STATUS_RUNNING:
             rk = P[P_RD : P_DVMAX + 1]
             C[C_THROTTLE] = range_keeper_throttle(seen, rk[0], rk[1], rk[2], rk[3], rk[4], rk[5], T)

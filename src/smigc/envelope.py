@@ -95,7 +95,7 @@ REASONS = {
     "too_slow": ("S", "completed but never captured (LOS error not below 1 deg for good)"),
     "collision": ("C", "collision (range below the collision limit)"),
     "singular": ("X", "control matrix singular"),
-    "law_stop": ("L", "the law stopped for a reason of its own"),
+    "law_stop": ("L", "the law stopped: for a reason of its own (law_stop), or its step failed (law_error)"),
     "not_flown": ("N", "not flown: invalid cell (e.g. target below ground) or untrimmable chaser"),
 }
 """Reason of each cell -> (letter marked on the maps, description)."""
@@ -111,6 +111,7 @@ _REASON_OF_STATUS = {
     "collision": "collision",
     "singular_control": "singular",
     "law_stop": "law_stop",
+    "law_error": "law_stop",
     "invalid_cell": "not_flown",
     "untrimmable": "not_flown",
 }

@@ -40,6 +40,8 @@ class Status(enum.IntEnum):
     PITCH_SINGULAR = E.STATUS_PITCH
     COLLISION = E.STATUS_COLLISION
     TARGET_ABEAM = E.STATUS_TARGET_ABEAM
+    LAW_ERROR = E.STATUS_LAW_ERROR
+    """The law's step raised, or returned a code it may not (the message says which, and when)."""
     LAW_STOP = st.LAW_CUSTOM
     """The law stopped for a reason of its own (its ``stop_reasons`` name it in the message)."""
 
@@ -100,6 +102,7 @@ class Status(enum.IntEnum):
             Status.COLLISION: f"the chaser reached the target (range below {limits['collision_range_m']:g} m){at}",
             Status.TARGET_ABEAM: f"the target is abeam or behind the chaser (LOS error beyond "
             f"{limits['smigc_max_los_error_deg']:.0f} deg), where SMIGC is undefined{at}",
+            Status.LAW_ERROR: f"the law's step failed{at}",
             Status.LAW_STOP: f"the law stopped for a reason of its own{at}",
         }[self]
 

@@ -23,7 +23,7 @@ from smigc.f16.trim import trim_level
 from smigc.laws.interface import Law, LawError
 from smigc.laws.smigc import MIN_COS_LOS
 from smigc.metrics import metrics_from_accumulators
-from smigc.result import CHANNEL_UNITS, Result, channels_from_history, status_from_code
+from smigc.result import CHANNEL_UNITS, Result, Status, channels_from_history, status_from_code
 from smigc.scenario import Scenario, load_scenario
 from smigc.targets import MANEUVER_KINDS
 
@@ -179,6 +179,58 @@ def stop_message(status, stop_time_s: float | None, law: Law | None = None, code
     return status.describe(stop_time_s, STOP_LIMITS)
 
 
+def outcome(packed: Packed, M: np.ndarray, T: np.ndarray) -> tuple[int, str]:
+    """A flown engagement's status code and one-line message, from its metrics vector ``M``.
+
+    A law's failure is a stop of its own, ``LAW_ERROR``: its step raised (the message gives the
+    exception's first line, from :func:`law_error_detail`), returned an engine code a law may not
+    return, or returned a code from ``LAW_CUSTOM`` up that its ``stop_reasons`` do not name.
+    """
+    law = packed.controller
+    code = int(M[E.M_STATUS])
+    stop = None if code == E.STATUS_COMPLETED else float(M[E.M_STOP_TIME])
+    if code >= st.LAW_CUSTOM and code not in type(law).stop_reasons:
+        detail = f"returned {code}, a code its stop_reasons do not name"
+    elif code == E.STATUS_LAW_ERROR:
+        detail = law_error_detail(packed, M, T)
+    else:
+        return code, stop_message(status_from_code(code), stop, law, code)
+    return st.LAW_ERROR, f"law '{law.name}' failed at t = {stop:.2f} s: its step {detail}"
+
+
+def _returnable() -> str:
+    names = ", ".join(f"{status_from_code(c).name} ({c})" for c in st.LAW_RETURNABLE)
+    return f"a step returns OK (0), {names} or a code of its own from {st.LAW_CUSTOM} named in stop_reasons"
+
+
+def law_error_detail(packed: Packed, M: np.ndarray, T: np.ndarray) -> str:
+    """What the law's step did at a ``LAW_ERROR`` stop: the code it returned, or the exception it
+    raised. The compiled loop keeps only that it raised; the exception's type and first line come
+    from flying the engagement once more (the same arrays, so the same flight) with the step's
+    exception let out of the loop (``M_LAW_RAISE``)."""
+    value = float(M[E.M_LAW_CODE])
+    if not math.isnan(value):
+        code = int(value)
+        what = f"the engine's code for {Status(code).label}" if code in set(Status) else "not a stop code"
+        return f"returned {code}, {what} ({_returnable()})"
+    from smigc.laws.interface import first_line
+
+    M2 = np.zeros(E.M_SIZE)
+    E.init_metrics(M2)
+    M2[E.M_LAW_RAISE] = 1.0
+    n = int(packed.params[E.P_N_STEPS])
+    air_fn = E.air_kernel(packed.air_params.size > 1)
+    try:
+        E.kernel()(
+            type(packed.controller).compiled_step(), air_fn, packed.state.copy(), packed.controller_state.copy(),
+            packed.params, T, packed.law_params, packed.law_state.copy(), packed.air_params,
+            packed.air_state.copy(), M2, 0, n + 1, np.zeros((0, E.H_SIZE)),
+        )  # fmt: skip
+    except Exception as exc:  # whatever the law raised
+        return f"raised {type(exc).__name__}: {first_line(exc)}"
+    return "raised an exception (flown once more, it did not: its step is not deterministic)"
+
+
 _COMPILE_NOTICE_GIVEN = False
 
 
@@ -276,13 +328,12 @@ def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_ti
     """A :class:`Result` from a flown engagement's metrics vector and history rows."""
     law = packed.controller
     code = int(M[E.M_STATUS])
-    status = status_from_code(code)
+    status_code, message = outcome(packed, M, packed_tables(scenario.simulation.tables))
     rows = int(M[E.M_ROWS])
     dt = scenario.simulation.step_s
-    stop_time = None if code == E.STATUS_COMPLETED else float(M[E.M_STOP_TIME])
     return Result(
-        status=status,
-        message=stop_message(status, stop_time, law, code),
+        status=status_from_code(status_code),
+        message=message,
         controller=law.name,
         tuning_parameters=law.tuning_parameters,
         metrics=metrics_from_accumulators(M, dt, LATE_WINDOW_START_S),
