@@ -199,3 +199,14 @@ def test_replay_of_a_campaign_file_without_its_base_is_one_line(tmp_path, capsys
     assert cli.main(["replay", str(folder), "--engagement", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "campaign.json" in err[0] and "'base'" in err[0], err
+
+
+def test_envelope_bearings_from_a_turned_nose_stay_within_the_bounds():
+    """The bearing axis is relative to the chaser's nose: from a heading of 270 deg, 180 off the
+    nose is 450 deg from north, stored as the same direction, 90 deg (not refused)."""
+    from smigc.envelope import BEARING_PATH, build_grid
+
+    base = scenario_from_dict({"chaser": {"heading_deg": 270.0}, "simulation": {"duration_s": 1.0}})
+    grid = build_grid(base, ["smigc"], {BEARING_PATH: [0.0, 90.0, 180.0]})
+    stored = [grid.scenario(i).geometry.los_bearing_deg for i in range(3)]
+    assert stored == [270.0, 360.0, 90.0]

@@ -33,6 +33,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from smigc.config_base import MAX_ANGLE_DEG
 from smigc.scenario import Scenario
 
 PARQUET_FILE = "envelope.parquet"
@@ -344,7 +345,10 @@ def _with(base: Scenario, values: Mapping[str, object], *, source: str) -> Scena
             _set_path(data, path, value)
     if BEARING_PATH in values:
         heading = data["chaser"]["heading_deg"]
-        _set_path(data, BEARING_PATH, round(heading + float(values[BEARING_PATH]), 10))
+        bearing = round(heading + float(values[BEARING_PATH]), 10)
+        if abs(bearing) > MAX_ANGLE_DEG:  # (exact: the same direction within the field's bounds)
+            bearing = math.remainder(bearing, 360.0)
+        _set_path(data, BEARING_PATH, bearing)
     return scenario_from_dict(data, source=source)
 
 

@@ -199,8 +199,9 @@ def outcome(packed: Packed, M: np.ndarray, T: np.ndarray) -> tuple[int, str]:
 
 
 def _returnable() -> str:
-    names = ", ".join(f"{status_from_code(c).name} ({c})" for c in st.LAW_RETURNABLE)
-    return f"a step returns OK (0), {names} or a code of its own from {st.LAW_CUSTOM} named in stop_reasons"
+    names = {st.SINGULAR: "SINGULAR", st.NON_FINITE: "NON_FINITE", st.TARGET_ABEAM: "TARGET_ABEAM"}
+    codes = ", ".join(f"{names[c]} ({c})" for c in st.LAW_RETURNABLE)
+    return f"a step returns OK (0), {codes} or a code of its own from {st.LAW_CUSTOM} named in stop_reasons"
 
 
 def law_error_detail(packed: Packed, M: np.ndarray, T: np.ndarray) -> str:
