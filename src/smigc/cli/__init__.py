@@ -297,9 +297,13 @@ def _cmd_replay(args) -> int:
     meta = src / mc.CAMPAIGN_FILE
     if not meta.is_file():
         raise ValueError(f"{src}: not a campaign folder ({mc.CAMPAIGN_FILE} missing)")
-    data = json.loads(meta.read_text())
-    _announce_law_code(data, meta)
-    campaign = mc.Campaign.from_json(data)
+    try:
+        data = json.loads(meta.read_text())
+        _announce_law_code(data, meta)
+        campaign = mc.Campaign.from_json(data)
+    except (KeyError, TypeError, AttributeError, json.JSONDecodeError) as exc:
+        what = f"it has no {exc.args[0]!r}" if isinstance(exc, KeyError) else str(exc).splitlines()[0]
+        raise ValueError(f"{meta}: not a campaign file smigc wrote ({what})") from None
     law = args.controller or campaign.controllers[0]
     if law not in campaign.controllers:
         by_name = {campaign.law_name(spec): spec for spec in campaign.controllers}  # results name laws so

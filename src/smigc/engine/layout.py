@@ -92,6 +92,7 @@ STATUS_PITCH = st.PITCH
 STATUS_COLLISION = st.COLLISION
 
 STATUS_TARGET_ABEAM = st.TARGET_ABEAM
+STATUS_LAW_ERROR = st.LAW_ERROR
 
 (
     H_TIME,
@@ -164,9 +165,14 @@ units, :mod:`smigc.air.kernels`), then the law's DIAG_SIZE diagnostics (its own 
     M_PREV_RUD,
     M_LAST_BAD_LOS02,
     M_STOP_LOS,
-) = range(27)
+    M_LAW_CODE,
+    M_LAW_RAISE,
+) = range(29)
 
-M_SIZE = 27
+M_SIZE = 29
+"""Online metrics, then what a law error was: M_LAW_CODE is 0, or after a LAW_ERROR stop the code
+the law returned (NaN: its step raised); M_LAW_RAISE, 0 unless set before a flight, lets the step's
+exception out of the loop (for :func:`smigc.sim.law_error_detail`'s replay, which reads it)."""
 
 (C_THROTTLE, C_DISTANCE, C_CMD) = range(3)
 

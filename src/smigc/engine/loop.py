@@ -51,6 +51,8 @@ from smigc.engine.layout import (
     H_TIME,
     H_TNORTH,
     H_YAW,
+    M_LAW_CODE,
+    M_LAW_RAISE,
     M_STATUS,
     M_STOP_LOS,
     M_STOP_TIME,
@@ -80,6 +82,7 @@ from smigc.engine.layout import (
     STATUS_BETA,
     STATUS_COMPLETED,
     STATUS_GROUND,
+    STATUS_LAW_ERROR,
     STATUS_NONFINITE,
     STATUS_PITCH,
     STATUS_RUNNING,
@@ -169,14 +172,27 @@ def state_status(S, P):
 
 
 @njit(cache=_CACHE, inline="always")
-def law_status(code, cmd):
-    """The run's status after the law's step: its stop code, NON_FINITE for a NaN command, or RUNNING."""
-    if code != st.OK:
+def law_status(law, seen, LP, LS, T, cmd, diag, M):
+    """Call the law's step; the run's status after it: RUNNING, NON_FINITE for a NaN command, a
+    stop code a law may return (``st.LAW_RETURNABLE``, or its own from ``st.LAW_CUSTOM`` up), or
+    LAW_ERROR when the step raised (M_LAW_CODE NaN) or returned any other code (in M_LAW_CODE)."""
+    if M[M_LAW_RAISE] != 0.0:
+        code = law(seen, LP, LS, T, cmd, diag)
+    else:
+        try:
+            code = law(seen, LP, LS, T, cmd, diag)
+        except Exception:
+            M[M_LAW_CODE] = np.nan
+            return STATUS_LAW_ERROR
+    if code == st.OK:
+        for i in range(3):
+            if not math.isfinite(cmd[i]):
+                return STATUS_NONFINITE
+        return STATUS_RUNNING
+    if code >= st.LAW_CUSTOM or code == st.SINGULAR or code == st.NON_FINITE or code == st.TARGET_ABEAM:
         return code
-    for i in range(3):
-        if not math.isfinite(cmd[i]):
-            return STATUS_NONFINITE
-    return STATUS_RUNNING
+    M[M_LAW_CODE] = code
+    return STATUS_LAW_ERROR
 
 
 @njit(cache=_CACHE)
@@ -348,7 +364,7 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
         )  # fmt: skip
     seen = delayed_observation(C, obs, k, latency)
     if status == STATUS_RUNNING and law_now:
-        status = law_status(law(seen, LP, LS, T, cmd, diag), cmd)
+        status = law_status(law, seen, LP, LS, T, cmd, diag, M)
         if status == STATUS_RUNNING:
             rk = P[P_RD : P_DVMAX + 1]
             C[C_THROTTLE] = range_keeper_throttle(seen, rk[0], rk[1], rk[2], rk[3], rk[4], rk[5], T)

@@ -20,6 +20,7 @@ STATUS_ORDER = (
     "collision",
     "target_abeam",
     "law_stop",
+    "law_error",
     "running",
     "invalid_sample",
     "untrimmable",
@@ -38,6 +39,7 @@ _PALETTE = (
     "#17becf",  # cyan
     "#1f77b4",  # blue
     "#7f7f7f",  # grey
+    "#800000",  # maroon
     "#ffd700",  # gold
     "#000080",  # navy
     "#f08080",  # light coral

@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from smigc.config_base import MAX_ANGLE_DEG
 from smigc.scenario import Scenario
 from smigc.studies.dispersions import set_path
 
@@ -123,9 +124,10 @@ def range_values(start: float, stop: float, step: float, label: str = "axis") ->
         raise _axis_error(label, f"step must be > 0, got {step:g}")
     if start > stop:
         raise _axis_error(label, f"start {start:g} is greater than stop {stop:g}")
-    n = math.floor((stop - start) / step + 1e-9) + 1
-    if n > 1_000_000:
-        raise _axis_error(label, f"{n:,} values; at most 1,000,000")
+    count = (stop - start) / step + 1e-9
+    if not count < 1_000_000:  # (also infinite or NaN: a span or a step beyond the floats)
+        raise _axis_error(label, f"{count:.6g} values from {start:g} to {stop:g} by {step:g}; at most 1,000,000")
+    n = math.floor(count) + 1
     values = [round(start + i * step, 10) for i in range(n)]
     if abs(values[-1] - stop) <= 1e-9 * max(1.0, abs(stop)):
         values[-1] = float(stop)
@@ -281,7 +283,10 @@ def _with(base: Scenario, values: Mapping[str, object], *, source: str) -> Scena
             set_path(data, path, value)
     if BEARING_PATH in values:
         heading = data["chaser"]["heading_deg"]
-        set_path(data, BEARING_PATH, round(heading + float(values[BEARING_PATH]), 10))
+        bearing = round(heading + float(values[BEARING_PATH]), 10)
+        if abs(bearing) > MAX_ANGLE_DEG:  # (exact: the same direction within the field's bounds)
+            bearing = math.remainder(bearing, 360.0)
+        set_path(data, BEARING_PATH, bearing)
     return scenario_from_dict(data, source=source)
 
 
