@@ -23,7 +23,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from smigc.outputs import atomic  # noqa: E402
-from smigc.studies.envelope import BEARING_PATH, REASONS  # noqa: E402
+from smigc.studies.envelope.grid import BEARING_PATH  # noqa: E402
+from smigc.studies.envelope.summary import REASONS  # noqa: E402
 
 ENVELOPE_FIGURES = {
     "capture_time_s": ("envelope_capture_time.png", "capture time (LOS < 1 deg for good after) [s]", "viridis_r"),
