@@ -22,6 +22,7 @@ import pytest
 
 from smigc import cli
 from smigc.outputs import atomic
+from smigc.studies import campaign_files
 from smigc.studies import montecarlo as mc
 
 PAPER_TOML = resources.files("smigc").joinpath("scenarios/paper.toml").read_text()
@@ -377,11 +378,11 @@ def test_an_n_whose_results_cannot_fit_is_refused_before_anything_compiles(tmp_p
 
 
 def test_the_memory_check_compares_with_what_is_available(monkeypatch, finished):
-    monkeypatch.setattr(mc, "available_memory_bytes", lambda: 10 * 10**9)
+    monkeypatch.setattr(campaign_files, "available_memory_bytes", lambda: 10 * 10**9)
     mc.check_memory(3 * 10**6, "--n 3,000,000")  # 7.5 GB of 8 usable: fits
     with pytest.raises(ValueError, match=r"^--n 4,000,000: 4,000,000 result rows need about 10 GB"):
         mc.check_memory(4 * 10**6, "--n 4,000,000")
-    monkeypatch.setattr(mc, "available_memory_bytes", lambda: None)
+    monkeypatch.setattr(campaign_files, "available_memory_bytes", lambda: None)
     mc.check_memory(10**12, "--n")  # unknown: no refusal
     frame = results(finished)
     assert mc.ROW_BYTES >= 2 * frame.memory_usage(deep=True).sum() / len(frame)  # a row held twice at least
@@ -396,7 +397,7 @@ def test_available_memory_is_positive_and_below_the_machine():
 def test_an_envelope_grid_that_cannot_fit_is_refused_naming_its_cells(monkeypatch):
     from smigc.studies import envelope
 
-    monkeypatch.setattr(mc, "available_memory_bytes", lambda: 10**8)
+    monkeypatch.setattr(campaign_files, "available_memory_bytes", lambda: 10**8)
     with pytest.raises(ValueError, match=r"^250,000 cells x 2 laws: 500,000 result rows need about"):
         envelope.build_grid(
             "paper", ["smigc", "ppg-di"], ["geometry.los_bearing_deg=0:499:1", "geometry.range_m=1000:1499:1"]
