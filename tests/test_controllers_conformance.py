@@ -51,19 +51,16 @@ def _module_of(target: str) -> str | None:
     return where
 
 
-def law_class_or_skip(name: str) -> type[Law]:
-    """The law class registered under ``name``; skip only when its module does not exist.
-
-    A law whose module exists but does not import, validate or compile fails the test.
-    """
+def registered_law_class(name: str) -> type[Law]:
+    """The law class registered under ``name``. A law whose module is missing, does not import,
+    validate or compile fails the test (never a skip: a registered law that cannot load is a bug)."""
     module = _module_of(known_laws()[name])
     if module is not None:
         try:
             found = importlib.util.find_spec(module) is not None
         except ModuleNotFoundError:
             found = False
-        if not found:
-            pytest.skip(f"law '{name}': its module '{module}' does not exist (yet)")
+        assert found, f"law '{name}' is registered, but its module '{module}' does not exist"
     return law_class(name)
 
 
@@ -102,7 +99,7 @@ class Case:
 @pytest.fixture(scope="module", params=list(known_laws()))
 def case(request):
     name = request.param
-    cls = law_class_or_skip(name)
+    cls = registered_law_class(name)
     law = cls()
     packed = pack(SCENARIO, law)
     S, C, P = packed.state.copy(), packed.controller_state.copy(), packed.params
@@ -320,9 +317,22 @@ def test_python_step_matches_the_compiled_loop(case):
         assert res["throttle"][k] == pytest.approx(range_keeper_throttle(obs, *rk, T), abs=1e-12), t
 
 
-def test_recorded_commands_stay_within_surface_limits(case):
-    res = case.result
+def test_recorded_commands_are_the_raw_commands_clipped_to_the_surface_limits(case):
+    """The loop records the law's raw command clipped to the position limits: where a raw command
+    (the Python step's, on the same observation and state) is beyond a limit, the record is the
+    limit exactly; inside, the raw command itself. Surface positions stay inside the limits."""
+    res, law = case.result, case.law
     assert len(res["time_s"]) > 100
+    for t, obs, state in case.observations:
+        k = round(t / SCENARIO.simulation.step_s)
+        out, _ = law.step_once(obs, state, T)
+        for surface, lim in LIMITS_DEG.items():
+            raw = getattr(out, f"{surface}_deg")
+            recorded = res[f"{surface}_cmd_deg"][k]
+            if abs(raw) >= lim:
+                assert recorded == math.copysign(lim, raw), (t, surface, raw)
+            else:
+                assert recorded == pytest.approx(raw, abs=1e-9), (t, surface, raw)
     for name, lim in LIMITS_DEG.items():
         assert np.all(np.abs(res[f"{name}_cmd_deg"]) <= lim)
         assert np.all(np.abs(res[f"{name}_deg"]) <= lim)
