@@ -374,10 +374,10 @@ def _run_in_process(
             if bar is not None:
                 bar.update(count * laws)
         return
-    from smigc import block, engine
+    from smigc import engine
 
     engine.kernel()  # load the loops here: two threads loading one at once race in numba's disable_compile
-    block.kernel()
+    engine.rows_kernel()
     started = itertools.count()  # next() on a count is atomic under the GIL
     final_wave = len(todo) - threads
 
