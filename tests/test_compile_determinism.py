@@ -42,7 +42,7 @@ def _flags(option) -> set[str]:
 def test_the_walk_finds_the_kernels():
     names = dict(_dispatchers())
     assert len(names) > 100
-    for expected in ("smigc.engine.run_steps", "smigc.f16.kernels.stage_trig", "smigc.air.kernels.air_block"):
+    for expected in ("smigc.engine.loop.run_steps", "smigc.f16.kernels.stage_trig", "smigc.air.kernels.air_block"):
         assert expected in names
 
 

@@ -13,6 +13,7 @@ import pytest
 
 import smigc
 from smigc import engine as E
+from smigc.rng import noise_normal
 from smigc.engine import sensors
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
@@ -551,7 +552,7 @@ def test_measure_adds_noise_of_the_given_sigma_to_the_right_channels():
 
 def test_noise_normal_is_standard_normal_and_uncorrelated():
     seeds, steps, channels = 10, 834, 12
-    z = np.array([[[E.noise_normal(s, k, c) for c in range(channels)] for k in range(steps)] for s in range(seeds)])
+    z = np.array([[[noise_normal(s, k, c) for c in range(channels)] for k in range(steps)] for s in range(seeds)])
     flat = z.ravel()
     n = flat.size
     assert n >= 100_000
@@ -571,7 +572,7 @@ def test_noise_normal_is_standard_normal_and_uncorrelated():
     between_seeds = np.corrcoef(z[:-1].ravel(), z[1:].ravel())[0, 1]
     assert abs(between_seeds) < 5 / math.sqrt(n)
     # deterministic
-    assert E.noise_normal(3, 17, 5) == E.noise_normal(3, 17, 5)
+    assert noise_normal(3, 17, 5) == noise_normal(3, 17, 5)
 
 
 def test_noise_streams_of_neighbouring_seeds_do_not_repeat():
@@ -580,7 +581,7 @@ def test_noise_streams_of_neighbouring_seeds_do_not_repeat():
     for seed in (0, 1):
         for k in range(0, 20_000):
             for c in range(12):
-                v = E.noise_normal(seed, k, c)
+                v = noise_normal(seed, k, c)
                 assert v not in values, f"seed {seed} step {k} channel {c} repeats {values.get(v)}"
                 values[v] = (seed, k, c)
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 import reference_f16 as ref
+from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
 from smigc.laws import smigc as sm
@@ -56,7 +57,7 @@ def _paper_bf_reference(alpha, beta, el, xcg, qbar) -> np.ndarray:
 
 
 def _full_bf(alpha, beta, el, xcg, qbar) -> np.ndarray:
-    b0, b2, b4, b6, b8 = kernels.moment_control_jacobian_values(alpha, beta, el, xcg, T, qbar)
+    b0, b2, b4, b6, b8 = derivatives.moment_control_jacobian_values(alpha, beta, el, xcg, T, qbar)
     return np.array([[b0, 0.0, b2], [0.0, b4, 0.0], [b6, 0.0, b8]])
 
 

@@ -164,7 +164,7 @@ class _Stop(Exception):
 
 
 def test_envelope_default_folder_is_inside_out(deep_cwd, tmp_path, monkeypatch):
-    from smigc.studies import envelope
+    from smigc.cli import envelope
 
     seen = []
 

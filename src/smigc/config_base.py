@@ -141,6 +141,14 @@ def merge_union_errors(errors: list[dict], expected: dict[tuple, str] | None = N
             tags = list(dict.fromkeys(tag for tag, _ in members))
             texts = [_member_text(tag, [e for t, e in members if t == tag]) for tag in tags]
             takes = " or ".join(texts)
-        merged["msg"] = f"{takes}; got {show_value(whole.get('input'))}"
-        merged["input"] = whole.get("input")
+        given = whole.get("input")
+        merged["msg"] = f"{takes}; got {show_value(given)}"
+        if isinstance(given, (list, tuple)):  # the list form was meant: say what is wrong in it
+            field_depth = len(merged["loc"]) + 1
+            inner = [e for _, e in members if len(e["loc"]) > field_depth]
+            if inner:
+                where = inner[0]["loc"][field_depth]
+                what = f"element {where}" if isinstance(where, int) else str(where)
+                merged["msg"] += f" ({what}: {error_text(inner[0])})"
+        merged["input"] = given
     return out
