@@ -53,7 +53,7 @@ def test_every_law_and_every_diagnostic_is_plotted(short_compare):
     for needle in ("LOS error", "range", "α", "β", "roll, bank", "load factor", "elevator", "throttle"):
         assert any(needle in t for t in titles), needle
     assert "<h2>Scenario</h2>" in text and "site.latitude_deg" in text
-    assert "<h2>Metrics</h2>" in text and "los_below_1deg_after_s" in text
+    assert "<h2>Metrics</h2>" in text and "LOS &lt; 1 deg after [s]" in text  # metrics.md's label
 
 
 def test_minmax_decimation_keeps_the_extremes():
