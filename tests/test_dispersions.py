@@ -13,10 +13,10 @@ import pytest
 
 import smigc
 from smigc import engine as E
-from smigc.rng import noise_normal
 from smigc.engine import sensors
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
+from smigc.rng import noise_normal
 from smigc.scenario import Scenario, load_scenario, scenario_from_dict
 from smigc.sim import pack
 from smigc.studies.dispersions import check_against, engagement_seed, parse_dispersions, sample_member

@@ -125,7 +125,10 @@ def test_gust_direction_says_what_it_takes(given, shown):
         ({"simulation": {"step_s": 0.5}}, "simulation.step_s: must be <= 0.05; got 0.5"),
         ({"target": {"flight_path_deg": 95.0}}, "target.flight_path_deg: must be < 90; got 95"),
         ({"sensors": {"seed": -1}}, "sensors.seed: must be >= 0; got -1"),
-        ({"simulation": {"tables": "nasa"}}, "simulation.tables: must be 'textbook', 'aerobench' or 'nasa-s119'; got 'nasa'"),
+        (
+            {"simulation": {"tables": "nasa"}},
+            "simulation.tables: must be 'textbook', 'aerobench' or 'nasa-s119'; got 'nasa'",
+        ),
         ({"turbulence": {"intensity": "extreme"}}, "must be 'light', 'moderate' or 'severe'; got 'extreme'"),
         ({"controller": {"smigc": {"k_per_s": -3.0}}}, "controller.smigc.k_per_s: must be > 0; got -3"),
         (
