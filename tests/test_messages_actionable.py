@@ -110,8 +110,16 @@ def test_a_table_for_a_misspelt_law_suggests_the_law():
 # --- one line for a field of two kinds; range errors echo the value --------------------------------
 
 
-@pytest.mark.parametrize(("given", "shown"), [("x", "'x'"), ([1.0, 2.0], "[1, 2]"), ([1, "a", 3], "[1, 'a', 3]")])
+@pytest.mark.parametrize(
+    ("given", "shown"),
+    [
+        ("x", "'x'"),
+        ([1.0, 2.0], "[1, 2] (element 2: missing)"),
+        ([1, "a", 3], "[1, 'a', 3] (element 1: Input should be a valid number)"),
+    ],
+)
 def test_gust_direction_says_what_it_takes(given, shown):
+    """One line: what the field takes, the value given and, for a list, what is wrong in it."""
     msg = _message({"gust": {"start_s": 1.0, "length_m": 50.0, "amplitude_mps": 3.0, "direction": given}})
     assert msg == f"scenario: gust.direction: 'u', 'v', 'w' or a body-axes vector [x, y, z]; got {shown}"
 

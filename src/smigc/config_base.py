@@ -77,6 +77,8 @@ def error_text(err: dict) -> str:
         return f"must be {op} {show_value(ctx[key])}; got {show_value(err.get('input'))}"
     if kind == "literal_error" and "expected" in ctx:
         return f"must be {ctx['expected']}; got {show_value(err.get('input'))}"
+    if kind == "missing":
+        return "missing"
     if kind == "finite_number":
         return f"must be a finite number; got {show_value(err.get('input'))}"
     if kind in ("model_type", "model_attributes_type", "dict_type"):
