@@ -15,15 +15,10 @@ import json
 import os
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from smigc.outputs import atomic
 from smigc.scenario import Scenario, read_toml, scenario_from_dict
 from smigc.studies.dispersions import Dispersion, check_against, parse_dispersions
-
-if TYPE_CHECKING:
-    from smigc.studies.montecarlo import Campaign
-
 
 CAMPAIGN_FILE = "campaign.json"
 
@@ -309,7 +304,7 @@ def what_differs(old: dict, new: dict, most: int = 3) -> str:
     return "; ".join(found[:most]) + more
 
 
-def prepare(campaign: Campaign, out: Path, *, resume: bool, report=None) -> set[int]:
+def prepare(campaign, out: Path, *, resume: bool, report=None) -> set[int]:
     """Create (or check, on resume) the campaign folder; returns the chunks already done.
 
     Call it holding the folder's lock (:func:`folder_lock`). On resume every chunk file is
