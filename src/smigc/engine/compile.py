@@ -83,7 +83,7 @@ def ensure_compiled(law: Law, *, notify: bool = True, batch: bool = False) -> No
     and with ``batch`` the batch's wrapper of the same loop (:func:`smigc.engine.run_rows`).
 
     The first time this process compiles anything it says so once, through the
-    ``smigc`` logger and a warning, because a cold compile takes a minute.
+    ``smigc`` logger and a warning, because a cold compile takes minutes.
     """
     global _COMPILE_NOTICE_GIVEN
     if notify and not _COMPILE_NOTICE_GIVEN and not is_compiled():
@@ -93,7 +93,7 @@ def ensure_compiled(law: Law, *, notify: bool = True, batch: bool = False) -> No
             import warnings
 
             text = (
-                "smigc is compiling its engagement loop (first run on this machine, about a minute on 2 cores); "
+                "smigc is compiling its engagement loop (first run on this machine, a few minutes on 2 cores); "
                 "numba caches it, so later runs start in about a second"
             )
             logging.getLogger("smigc").warning(text)
