@@ -96,6 +96,9 @@ class Law:
     name: ClassVar[str] = ""
     Params: ClassVar[type[LawParams]] = LawParams
     tuning_parameters: ClassVar[int] = 0
+    search_space: ClassVar[dict[str, tuple[float, float, bool]]] = {}
+    """What ``smigc tune`` varies by default: ``{parameter: (low, high, log)}``; a vector
+    parameter's element is named ``name[i]``. Empty: the law must be given ``--param``."""
     diagnostics: ClassVar[tuple[str, ...]] = ()
     diagnostic_units: ClassVar[tuple[str, ...]] = ()
     state_size: ClassVar[int] = 0

@@ -147,6 +147,11 @@ class PPGDI(Law):
     description = "pure pursuit guidance + time-scale-separated dynamic inversion (the paper's baseline)"
     Params = PPGDIParams
     tuning_parameters = 7
+    search_space = {
+        "navigation_constant": (1.0, 6.0, False),
+        **{f"slow_gains_rps[{i}]": (0.5, 10.0, True) for i in range(3)},
+        **{f"fast_gains_rps[{i}]": (2.0, 50.0, True) for i in range(3)},
+    }
     diagnostics = ("alpha_cmd_deg", "bank_cmd_deg")
     diagnostic_units = ("deg", "deg")
     step = ppg_di_step

@@ -190,6 +190,7 @@ class SMIGC(Law):
     description = "sliding-mode IGC of the paper (pure-pursuit surfaces, sigma of eq. 17, tanh reaching)"
     Params = SMIGCParams
     tuning_parameters = 2
+    search_space = {"omega_n_rps": (0.2, 5.0, True), "k_per_s": (1.0, 100.0, True)}
     diagnostics = ("sigma1", "sigma2", "sigma3")
     diagnostic_units = ("1/s^2", "1/s^2", "rad/s")
     state_size = 4

@@ -284,6 +284,7 @@ class SMIGCEP(Law):
     description = "envelope-protected SMIGC (angle-based saturated surfaces, alpha and load-factor limits)"
     Params = SMIGCEPParams
     tuning_parameters = 3
+    search_space = {"omega_n_rps": (0.2, 5.0, True), "k_per_s": (1.0, 100.0, True), "bank_gain_rps": (0.5, 10.0, True)}
     diagnostics = (
         "sigma1",
         "sigma2",

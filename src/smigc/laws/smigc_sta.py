@@ -209,6 +209,7 @@ class SMIGCSTA(Law):
     description = "SMIGC's surfaces and inversion with a super-twisting (2nd-order sliding) reaching law"
     Params = SMIGCSTAParams
     tuning_parameters = 2
+    search_space = {"omega_n_rps": (0.2, 5.0, True), "lipschitz_bound_per_s2": (1.0, 200.0, True)}
     diagnostics = ("sigma1", "sigma2", "sigma3", "sta_v1", "sta_v2", "sta_v3")
     diagnostic_units = ("1/s^2", "1/s^2", "rad/s", "1/s", "1/s", "1/s")
     state_size = 7

@@ -109,7 +109,8 @@ def run(
         a lazy sequence that builds each scenario on demand keeps a batch of 10^5 at ~300 bytes
         an engagement (a list of validated scenarios costs ~6 kB each).
     controller
-        Override every scenario's law (a name, ``module:Class``, a Law class or instance).
+        Override every scenario's law (a name, ``module:Class``, a Law class or instance), or
+        a list of laws, one per scenario (a tuner flies candidates x members as one batch).
     histories
         Also keep each engagement's time history (memory grows with N x steps).
     progress
@@ -135,6 +136,9 @@ def run(
     metrics = {name: np.full(n, math.nan) for name in METRIC_NAMES}
     hist_out: list | None = [{} for _ in range(n)] if histories else None
     errors: dict[int, str] = {}
+    per_member = isinstance(controller, (list, tuple))
+    if per_member and len(controller) != n:
+        raise ValueError(f"controller: {len(controller)} laws given for {n} scenarios")
 
     bar = None
     if progress:
@@ -146,7 +150,7 @@ def run(
         packed = {}
         for i in idx:
             try:
-                p = pack(scenarios[i], controller)
+                p = pack(scenarios[i], controller[i] if per_member else controller)
             except ValueError as exc:
                 errors[i] = str(exc)
                 messages[i] = str(exc)
