@@ -64,15 +64,6 @@ def _default_out(scenario, suffix: str) -> Path:
     return Path("out") / safe_folder_name(f"{safe_folder_name(scenario.name)}-{safe_folder_name(suffix)}")
 
 
-def _write_run(result, out: Path) -> None:
-    from smigc.outputs.plots import write_figures
-
-    out.mkdir(parents=True, exist_ok=True)
-    result.write_csv(out / "history.csv")
-    result.write_summary(out / "summary.json")
-    write_figures([("", result)], out)
-
-
 def _print_warnings(result) -> None:
     for warning in result.extra.get("warnings", []):
         print(f"smigc: warning: {warning}", file=sys.stderr)
@@ -119,7 +110,7 @@ def _cmd_run(args) -> int:
     _warn_scenario(scenario)
     common.prepare([law], scenario)
     result = simulate(scenario, law, progress=common.progress())
-    _write_run(result, out)
+    common.write_run(result, out)
     outputs_cli.write_requested(args, out)
     _print_result(result, out)
     return 0
@@ -319,7 +310,7 @@ def _cmd_replay(args) -> int:
     result.extra["engagement"] = args.engagement
     result.extra["sampled"] = values
     out = Path(args.out) if args.out else src / f"replay-{args.engagement}-{safe_folder_name(scenario.law().name)}"
-    _write_run(result, out)
+    common.write_run(result, out)
     _print_result(result, out)
     outputs_cli.write_requested(args, out)
     return 0
@@ -346,6 +337,9 @@ def _cmd_laws(args) -> int:
                 "description": cls.description,
                 "diagnostics": list(cls.diagnostics),
                 "parameters": [{"name": n, "default": d, "description": t} for n, d, t in cls.parameter_table()],
+                "search_space": {
+                    n: {"low": lo, "high": hi, "log": log} for n, (lo, hi, log) in cls.search_space.items()
+                },
             }
         )
     if args.json:
@@ -360,6 +354,11 @@ def _cmd_laws(args) -> int:
             print(f"    {p['name']:<{width}} = {p['default']:<18} {p['description']}")
         if row["diagnostics"]:
             print(f"  diagnostics: {', '.join(row['diagnostics'])}")
+        if row["search_space"]:
+            ranges = [
+                f"{n} {r['low']:g}..{r['high']:g}{' (log)' if r['log'] else ''}" for n, r in row["search_space"].items()
+            ]
+            print(f"  smigc tune varies: {', '.join(ranges)}")
     return 0
 
 
@@ -480,6 +479,12 @@ def build_parser() -> argparse.ArgumentParser:
     from smigc.cli.envelope import add_envelope_parser  # smigc envelope: capture-region maps
 
     add_envelope_parser(sub)
+    from smigc.cli.tune import add_tune_parser  # smigc tune: Optuna studies of a law's parameters
+
+    add_tune_parser(sub)
+    from smigc.cli.falsify import add_falsify_parser  # smigc falsify: where a law breaks
+
+    add_falsify_parser(sub)
     return parser
 
 

@@ -5,6 +5,19 @@ from __future__ import annotations
 import sys
 
 
+def write_run(result, out) -> None:
+    """A run's folder, as ``smigc run`` writes it: ``history.csv``, ``summary.json``, the figures."""
+    from pathlib import Path
+
+    from smigc.outputs.plots import write_figures
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    result.write_csv(out / "history.csv")
+    result.write_summary(out / "summary.json")
+    write_figures([("", result)], out)
+
+
 def missing(value) -> bool:
     return value is None or value != value
 

@@ -118,8 +118,17 @@ def load_campaign_spec(spec: str | Path) -> tuple[Scenario, tuple[Dispersion, ..
 SCENARIO_SECTIONS = ("chaser", "target", "controller", "range_keeper", "simulation", "geometry", "model", "sensors")
 
 
-def read_campaign_spec(spec: str | Path) -> tuple[Scenario, tuple[Dispersion, ...], list[str]]:
+STUDY_SECTIONS = ("tune",)
+"""Tables of a campaign file that belong to a study (``smigc tune``), not to the scenario."""
+
+
+def read_campaign_spec(
+    spec: str | Path, *, sections: dict | None = None
+) -> tuple[Scenario, tuple[Dispersion, ...], list[str]]:
     """Like :func:`load_campaign_spec`, plus notes and warnings for the user (one line each).
+
+    A study's own tables (:data:`STUDY_SECTIONS`: ``[tune]``) are not the scenario's and are set
+    aside; ``sections``, when given, maps their names to ``{}`` and is filled with them.
 
     Returns
     -------
@@ -129,6 +138,10 @@ def read_campaign_spec(spec: str | Path) -> tuple[Scenario, tuple[Dispersion, ..
         (turn rate 0 and not dispersed).
     """
     data, source, name = read_toml(spec)
+    for key in STUDY_SECTIONS:
+        table = data.pop(key, {})
+        if sections is not None and key in sections:
+            sections[key] = table
     table = data.pop("dispersions", {})
     base = scenario_from_dict(data, source=source, name=name)
     dispersions = parse_dispersions(table, source=source)

@@ -157,6 +157,11 @@ def engagement_seed(campaign_seed: int, index: int) -> int:
     return _seed_of(np.random.SeedSequence([campaign_seed, index]))
 
 
+def stream_seed(campaign_seed: int, stream: int) -> int:
+    """A campaign seed for a second, disjoint stream of members (a tuner's validation set)."""
+    return _seed_of(np.random.SeedSequence([campaign_seed, stream]))
+
+
 def _seed_of(sequence: np.random.SeedSequence) -> int:
     # generate_state does not change the sequence: the generator drawn from it is the same
     return int(sequence.generate_state(1, dtype=np.uint64)[0] >> np.uint64(12))
