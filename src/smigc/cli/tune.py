@@ -39,7 +39,8 @@ def add_tune_parser(sub) -> None:
         help="tune this parameter over this range (repeat; replaces the law's declared search space)",
     )
     p.add_argument("--sampler", default="tpe", choices=SAMPLERS, help="Optuna sampler (default tpe)")
-    p.add_argument("--seed", type=int, default=0, help="campaign and sampler seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the members (and of the sampler; default 0)")
+    p.add_argument("--sampler-seed", type=int, help="seed of the sampler alone (default: --seed)")
     p.add_argument("--generation", type=int, help="candidates flown as one batch (default: 8; CMA-ES: its population)")
     p.add_argument("--storage", help="Optuna storage URL (default sqlite:///OUT/study.db), e.g. postgresql://...")
     p.add_argument("--resume", action="store_true", help="continue the study in OUT up to --trials")
@@ -84,6 +85,7 @@ def cmd_tune(args) -> int:
             params=args.param,
             sampler=args.sampler,
             seed=args.seed,
+            sampler_seed=args.sampler_seed,
             cost=cost,
             out=out,
             storage=args.storage,

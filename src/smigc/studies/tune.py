@@ -314,6 +314,7 @@ class TuneSetup:
     validation_members: int
     seed: int
     sampler: str
+    sampler_seed: int
     space: dict
     cost: dict
     campaign: dict
@@ -326,6 +327,7 @@ class TuneSetup:
             "validation_members": self.validation_members,
             "seed": self.seed,
             "sampler": self.sampler,
+            "sampler_seed": self.sampler_seed,
             "space": self.space,
             "cost": self.cost,
             "campaign": self.campaign,
@@ -343,6 +345,7 @@ def tune(
     params: list[str] | tuple[str, ...] = (),
     sampler: str = "tpe",
     seed: int = 0,
+    sampler_seed: int | None = None,
     cost: CostConfig | None = None,
     out: str | Path,
     storage: str | None = None,
@@ -354,7 +357,9 @@ def tune(
 ) -> dict:
     """Tune ``law_spec`` on ``members`` engagements of a campaign; write the study's files into ``out``.
 
-    Returns the summary (also ``out/summary.json``). ``trials`` counts completed trials in
+    ``seed`` draws the members; ``sampler_seed`` (default: ``seed``) seeds the sampler, so studies
+    of one set of members can differ only in the sampler's draws. Returns the summary (also
+    ``out/summary.json``). ``trials`` counts completed trials in
     all, trial 0 (the defaults) included: with ``resume`` the study goes on to that count.
     Raises ``ValueError`` naming the option at fault; ``KeyboardInterrupt`` leaves a study that
     resumes (its unfinished trials are marked failed).
@@ -371,6 +376,9 @@ def tune(
         raise ValueError(f"--validation-members must be >= 0, got {validation_members}")
     if seed < 0:
         raise ValueError(f"--seed must be >= 0, got {seed}")
+    sampler_seed = seed if sampler_seed is None else sampler_seed
+    if sampler_seed < 0:
+        raise ValueError(f"--sampler-seed must be >= 0, got {sampler_seed}")
     if generation is not None and generation < 1:
         raise ValueError(f"--generation must be >= 1, got {generation}")
     cost = cost or CostConfig()
@@ -380,7 +388,7 @@ def tune(
     table = defaults_law.params.model_dump(mode="python")
     space = search_space(law_cls, params)
     resolved = cost.resolved(defaults_law, base.simulation.duration_s)
-    sampler_obj = make_sampler(sampler, seed, len(space), cost.constraints)
+    sampler_obj = make_sampler(sampler, sampler_seed, len(space), cost.constraints)
     generation = generation or default_generation(sampler, len(space))
 
     out = Path(out)
@@ -392,6 +400,7 @@ def tune(
         validation_members=validation_members,
         seed=seed,
         sampler=sampler,
+        sampler_seed=sampler_seed,
         space={name: p.to_dict() for name, p in space.items()},
         cost=resolved,
         campaign={
@@ -419,7 +428,7 @@ def tune(
             for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
                 study.tell(t.number, state=optuna.trial.TrialState.FAIL)  # an interrupted generation
             done = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
-            study.sampler = make_sampler(sampler, seed + done, len(space), cost.constraints)
+            study.sampler = make_sampler(sampler, sampler_seed + done, len(space), cost.constraints)
         else:
             study.set_user_attr("setup", setup.to_json())
             study.set_user_attr("smigc_version", _version())
@@ -504,8 +513,7 @@ def _run_trials(study, law_cls, table, space, train, cost, trials, generation, d
                 flights_s += wall
                 for t, (st, me) in zip(flown, split_by_law(status, metrics, len(train), len(laws)), strict=True):
                     s = trial_summary(st, me, cost)
-                    for key, value in s.items():
-                        t.set_user_attr(key, value)
+                    t.set_user_attr("parts", s)  # (one write: each attribute is a database round trip)
                     if cost["constraints"]:  # feasible when <= 0: the worst member within the limits
                         alpha, load = np.nan_to_num((s["peak_alpha_deg"], s["peak_load_factor_g"]), nan=1e3)
                         t.set_constraint("alpha_excess_deg", float(alpha) - cost["alpha_limit_deg"])
@@ -570,7 +578,7 @@ def _finish(
         "default_validation_cost": default_validation_cost,
         "trials_to_within_5pct": trials_to_within(curve, WITHIN_FRACTION),
         "best_so_far": curve,
-        "best_parts": dict(best.user_attrs),
+        "best_parts": dict(best.user_attrs.get("parts", {})),
         "cost_rule": COST_RULE,
         "setup": {k: v for k, v in setup.to_json().items() if k != "campaign"},
         "_validation_flight_s": validation_s,
@@ -590,12 +598,14 @@ def trials_frame(study, space: dict):
         row = {"number": t.number, "state": t.state.name, "cost": t.value if t.value is not None else math.nan}
         for name in space:
             row[f"param_{name}"] = t.params.get(name, math.nan)
-        for key, value in t.user_attrs.items():
+        for key, value in t.user_attrs.get("parts", {}).items():
             if key == "status":
                 for label, count in value.items():
                     row[f"status_{label}"] = count
-            else:
+            elif key != "cost":
                 row[key] = value
+        if "error" in t.user_attrs:
+            row["error"] = t.user_attrs["error"]
         rows.append(row)
     frame = pd.DataFrame(rows)
     status_cols = [c for c in frame.columns if c.startswith("status_")]
