@@ -304,3 +304,13 @@ def test_a_tune_table_changes_the_cost(tmp_path):
     assert summary["default_cost"] == pytest.approx(float(np.mean(by_hand)), rel=1e-12)
     assert summary["best_cost"] <= summary["default_cost"]
     assert tomllib.loads((out / "best.toml").read_text())["controller"]["kind"] == "smigc"
+
+
+def test_a_sampler_seed_changes_the_draws_not_the_members(study, campaign, tmp_path):
+    assert tune_cli(campaign, tmp_path / "other", "--trials", 4, "--sampler-seed", 9) == 0
+    a = pd.read_parquet(study / "trials.parquet").set_index("number")
+    b = pd.read_parquet(tmp_path / "other" / "trials.parquet").set_index("number")
+    assert a.loc[0, "cost"] == b.loc[0, "cost"]  # the defaults on the same members
+    assert a.loc[1, "param_k_per_s"] != b.loc[1, "param_k_per_s"]
+    summary = json.loads((tmp_path / "other" / "summary.json").read_text())
+    assert summary["setup"]["seed"] == 3 and summary["setup"]["sampler_seed"] == 9
