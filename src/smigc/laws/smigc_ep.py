@@ -66,6 +66,9 @@ PUSH_G = 1.0
 ALPHA_MIN_RAD = math.radians(-5.0)
 """Lower angle-of-attack limit of the pull channel (the F-16 FLCS negative limit)."""
 
+RHO0_SLUG_FT3 = 2.377e-3
+"""Sea-level density of the model's atmosphere (Stevens & Lewis), slug/ft^3."""
+
 MIN_LIFT_SLOPE_LBF = 1.0
 """Lower bound of F_a = qbar S C_L,alpha + F_T cos alpha (G_s stays invertible past C_L,max)."""
 
@@ -89,6 +92,12 @@ class SMIGCEPParams(LawParams):
         description="wind-axis roll-rate command limit at alpha = 0, set from the capture grid (not the F-16's)",
     )
     min_speed_mps: float = Field(100.0, gt=0.0, description="speed the climb limit protects, design choice")
+    min_equivalent_airspeed_mps: float = Field(
+        90.0,
+        ge=0.0,
+        le=300.0,
+        description="equivalent airspeed the climb limit also protects (high altitude), set from smigc falsify",
+    )
     closure_decel_mps2: float = Field(
         1.5, gt=0.0, description="deceleration the closure limit counts on (F-16 idle drag), aircraft data"
     )
@@ -121,7 +130,7 @@ def smigc_ep_step(obs, params, state, tables, cmd_deg, diag):
     """One SMIGC-EP step (the law interface's signature; model units).
 
     ``params`` = (omega_n, k, zeta, bank gain, alpha_max rad, n_max, roll-rate max rad/s,
-    V_min ft/s, closure deceleration ft/s^2, separation ft); no state. ``diag`` receives sigma (3),
+    V_min ft/s, closure deceleration ft/s^2, separation ft, equivalent V_min ft/s); no state. ``diag`` receives sigma (3),
     the pull command along the lift (g), the bank command (deg), the guidance error epsilon to the aim
     direction (deg; the LOS error unless the closure limit raises the aim),
     the normal-acceleration limit (g) and 1 while the alpha limit shapes sigma_1. Returns
@@ -130,7 +139,7 @@ def smigc_ep_step(obs, params, state, tables, cmd_deg, diag):
     """
     omega_n, k, zeta, k_mu = params[0], params[1], params[2], params[3]
     alpha_max, n_max, p_max = params[4], params[5], params[6]
-    v_min, a_brake, r_sep = params[7], params[8], params[9]
+    v_min, a_brake, r_sep, v_min_eas = params[7], params[8], params[9], params[10]
     g = kernels.G_FTPS2
     V = obs[OBS.speed_fps]
     R = obs[OBS.range_ft]
@@ -181,6 +190,10 @@ def smigc_ep_step(obs, params, state, tables, cmd_deg, diag):
     wu = wu_ff + kp * eps * eu
     wr = wr_ff + kp * eps * er
     # Low-speed protection: climb no steeper than the energy allows, V-dot >= -(V - V_min) kp / 2.
+    # V_min is the larger of a true airspeed and an equivalent airspeed: the lift at alpha_max
+    # scales with qbar, so high up the true airspeed to protect rises as 1 / sqrt(rho / rho_0).
+    rho_ratio = 2.0 * obs[OBS.qbar_area_lbf] / (kernels.S_FT2 * RHO0_SLUG_FT3 * V * V)
+    v_min = max(v_min, v_min_eas / math.sqrt(max(rho_ratio, 1e-3)))
     sin_gmax = ((obs[OBS.thrust_lbf] * obs[OBS.cos_alpha] - obs[OBS.drag_lbf]) / m + 0.5 * kp * (V - v_min)) / g
     # Flight-path protection: |gamma| <= GAMMA_MAX (mu and the velocity axes are singular at +-90 deg).
     gmax = GAMMA_MAX_RAD
@@ -300,7 +313,8 @@ class SMIGCEP(Law):
     step = smigc_ep_step
 
     def pack(self) -> np.ndarray:
-        """(omega_n, k, zeta, bank gain, alpha_max rad, n_max, roll-rate max rad/s)."""
+        """(omega_n, k, zeta, bank gain, alpha_max rad, n_max, roll-rate max rad/s, V_min ft/s,
+        closure deceleration ft/s^2, separation ft, V_min,eas ft/s)."""
         p = self.params
         return np.array(
             [
@@ -314,6 +328,7 @@ class SMIGCEP(Law):
                 p.min_speed_mps * M_TO_FT,
                 p.closure_decel_mps2 * M_TO_FT,
                 p.separation_m * M_TO_FT,
+                p.min_equivalent_airspeed_mps * M_TO_FT,
             ]
         )
 
