@@ -130,9 +130,10 @@ def smigc_ep_step(obs, params, state, tables, cmd_deg, diag):
     """One SMIGC-EP step (the law interface's signature; model units).
 
     ``params`` = (omega_n, k, zeta, bank gain, alpha_max rad, n_max, roll-rate max rad/s,
-    V_min ft/s, closure deceleration ft/s^2, separation ft, equivalent V_min ft/s); no state. ``diag`` receives sigma (3),
-    the pull command along the lift (g), the bank command (deg), the guidance error epsilon to the aim
-    direction (deg; the LOS error unless the closure limit raises the aim),
+    V_min ft/s, closure deceleration ft/s^2, separation ft, equivalent V_min ft/s); no state.
+    ``diag`` receives sigma (3), the pull command along the lift (g), the bank command (deg),
+    the guidance error epsilon to the aim direction (deg; the LOS error unless the closure limit
+    raises the aim),
     the normal-acceleration limit (g) and 1 while the alpha limit shapes sigma_1. Returns
     SINGULAR only when G_s B_s B_f cannot be inverted (G_s cannot be singular: F_a is bounded
     below), NON_FINITE for a non-finite right-hand side.
