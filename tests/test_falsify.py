@@ -158,3 +158,12 @@ def test_a_space_file_gives_the_box(scenario, tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["falsified"] and summary["worst"]["status"] == "target_abeam"
     assert set(summary["box"]) == {"geometry.los_bearing_deg", "target.maneuver.kind"}
+
+
+def test_smigc_report_renders_a_search(searched):
+    pytest.importorskip("plotly")
+    assert cli.main(["report", str(searched)]) == 0
+    page = (searched / "report.html").read_text()
+    summary = json.loads((searched / "summary.json").read_text())
+    assert "against capture: FALSIFIED" in page and 'id="margins"' in page
+    assert f"{summary['min_margin']:.6g}" in page

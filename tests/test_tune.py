@@ -314,3 +314,12 @@ def test_a_sampler_seed_changes_the_draws_not_the_members(study, campaign, tmp_p
     assert a.loc[1, "param_k_per_s"] != b.loc[1, "param_k_per_s"]
     summary = json.loads((tmp_path / "other" / "summary.json").read_text())
     assert summary["setup"]["seed"] == 3 and summary["setup"]["sampler_seed"] == 9
+
+
+def test_smigc_report_renders_a_study(study):
+    pytest.importorskip("plotly")
+    assert cli.main(["report", str(study)]) == 0
+    page = (study / "report.html").read_text()
+    summary = json.loads((study / "summary.json").read_text())
+    assert "tuning SMIGC" in page and 'id="best_so_far"' in page and 'id="pair"' in page
+    assert f"{summary['best_cost']:.6g}" in page and f"{summary['validation_cost']:.6g}" in page

@@ -324,11 +324,19 @@ def _envelope_sections(run: RunFolder) -> tuple[str, list[tuple[str, str, dict]]
     return envelope_sections(run)
 
 
+def _study_sections(run: RunFolder) -> tuple[str, list[tuple[str, str, dict]]]:
+    from smigc.outputs.report_study import study_sections
+
+    return study_sections(run)
+
+
 BUILDERS: dict[str, Callable[[RunFolder], tuple[str, list]]] = {
     "run": _run_sections,
     "compare": _run_sections,
     "campaign": _campaign_sections,
     "envelope": _envelope_sections,
+    "tune": _study_sections,
+    "falsify": _study_sections,
 }
 """Page builder of each folder kind."""
 

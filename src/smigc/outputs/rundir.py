@@ -26,6 +26,8 @@ SUMMARY_FILE = "summary.json"
 METRICS_FILE = "metrics.md"
 RESULTS_FILE = "results.parquet"
 ENVELOPE_FILE = "envelope.parquet"
+TRIALS_FILE = "trials.parquet"
+"""A study's trials (``smigc tune``: ``"tune"`` folders; ``smigc falsify``: ``"falsify"``)."""
 ENVELOPE_COLUMNS = ("cell", "controller", "status", "reason", "capture_time_s", "peak_alpha_deg", "peak_load_factor_g")
 """Columns of ``envelope.parquet`` the outputs read (plus one per axis, named by its path)."""
 ENVELOPE_SUMMARY_KEYS = ("axes", "capture_criterion", "by_controller")
@@ -114,7 +116,7 @@ class RunFolder:
     Attributes
     ----------
     kind : str
-        ``"run"``, ``"compare"``, ``"campaign"`` or ``"envelope"``.
+        ``"run"``, ``"compare"``, ``"campaign"``, ``"envelope"``, ``"tune"`` or ``"falsify"``.
     path : pathlib.Path
         The folder.
     summary : dict
@@ -127,7 +129,8 @@ class RunFolder:
         ``metrics.md`` of a compare, if present.
     results : pandas.DataFrame or None
         ``results.parquet`` of a campaign (one row per engagement and law), or
-        ``envelope.parquet`` of an envelope (one row per cell and law).
+        ``envelope.parquet`` of an envelope (one row per cell and law), or ``trials.parquet`` of a
+        study (one row per trial).
     """
 
     kind: str
@@ -203,6 +206,8 @@ def read_run_folder(path: str | Path) -> RunFolder:
         return RunFolder("run", folder, flight.summary, dict(flight.summary.get("scenario") or {}), (flight,))
     if (folder / ENVELOPE_FILE).is_file() or _is_envelope_summary(folder / SUMMARY_FILE):
         return read_envelope_folder(folder)
+    if (folder / TRIALS_FILE).is_file():
+        return read_study_folder(folder)
     if (folder / RESULTS_FILE).is_file():
         import pandas as pd
 
@@ -223,7 +228,7 @@ def read_run_folder(path: str | Path) -> RunFolder:
         return RunFolder("compare", folder, summary, scenario, flights, metrics_md=metrics)
     raise ValueError(
         f"{folder}: holds no run (no {HISTORY_FILE}, no law subfolders with one beside a {SUMMARY_FILE}, "
-        f"no {RESULTS_FILE}, no {ENVELOPE_FILE})"
+        f"no {RESULTS_FILE}, no {ENVELOPE_FILE}, no {TRIALS_FILE})"
     )
 
 
@@ -236,6 +241,25 @@ def _is_envelope_summary(path: Path) -> bool:
     except (json.JSONDecodeError, UnicodeDecodeError):
         return False
     return isinstance(data, dict) and "capture_criterion" in data and "axes" in data
+
+
+def read_study_folder(folder: str | Path) -> RunFolder:
+    """Read a ``smigc tune`` or ``smigc falsify`` folder (``trials.parquet`` + ``summary.json``).
+
+    Raises ``ValueError`` naming the file that is missing or cannot be read.
+    """
+    import pandas as pd
+
+    folder = Path(folder)
+    if not (folder / SUMMARY_FILE).is_file():
+        raise ValueError(f"{folder}: a study folder needs its {SUMMARY_FILE} beside {TRIALS_FILE}")
+    summary = _read_json(folder / SUMMARY_FILE)
+    try:
+        trials = pd.read_parquet(folder / TRIALS_FILE)
+    except Exception as exc:  # pyarrow raises several types for a damaged file
+        raise ValueError(f"{folder / TRIALS_FILE}: not readable ({str(exc).splitlines()[0]})") from None
+    kind = "falsify" if "min_margin" in summary else "tune"
+    return RunFolder(kind, folder, summary, {}, results=trials)
 
 
 def read_envelope_folder(folder: str | Path) -> RunFolder:
