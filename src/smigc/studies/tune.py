@@ -481,7 +481,15 @@ def _check_same(old: dict | None, new: dict) -> None:
 
 
 def _run_trials(study, law_cls, table, space, train, cost, trials, generation, defaults_law, progress) -> float:
-    """Ask, fly and tell generations until ``trials`` trials are complete; returns the flights' wall s."""
+    """Ask, fly and tell generations until ``trials`` trials are complete; returns the flights' wall s.
+
+    Generations are pipelined: generation k + 1 is asked (TPE counts the k-th's running trials
+    with its constant liar) while generation k flies on a worker thread (the compiled loop
+    releases the GIL), and generation k is told before k + 2 is asked. The order of asks and
+    tells is fixed, so a seed still gives the same study.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
     import optuna
 
     complete = optuna.trial.TrialState.COMPLETE
@@ -491,6 +499,30 @@ def _run_trials(study, law_cls, table, space, train, cost, trials, generation, d
     distributions = {
         name: optuna.distributions.FloatDistribution(p.low, p.high, log=p.log) for name, p in space.items()
     }
+
+    def ask(count: int):
+        laws, flown = [], []
+        for t in [study.ask(distributions) for _ in range(count)]:
+            try:
+                laws.append(law_with(law_cls, table, t.params))
+                flown.append(t)
+            except LawError as exc:  # a combination the law's own checks refuse
+                t.set_user_attr("error", str(exc))
+                study.tell(t, state=optuna.trial.TrialState.FAIL)
+        return flown, laws
+
+    def tell(flown, laws, result) -> float:
+        status, metrics, wall = result
+        for t, (st, me) in zip(flown, split_by_law(status, metrics, len(train), len(laws)), strict=True):
+            s = trial_summary(st, me, cost)
+            t.set_user_attr("parts", s)  # (one write: each attribute is a database round trip)
+            if cost["constraints"]:  # feasible when <= 0: the worst member within the limits
+                alpha, load = np.nan_to_num((s["peak_alpha_deg"], s["peak_load_factor_g"]), nan=1e3)
+                t.set_constraint("alpha_excess_deg", float(alpha) - cost["alpha_limit_deg"])
+                t.set_constraint("load_factor_excess_g", float(load) - cost["load_factor_limit_g"])
+            study.tell(t, s["cost"])
+        return wall
+
     bar = None
     if progress:
         from tqdm import tqdm
@@ -498,32 +530,25 @@ def _run_trials(study, law_cls, table, space, train, cost, trials, generation, d
         bar = tqdm(total=trials, initial=min(done, trials), unit="trial", desc="trials", leave=False)
     flights_s = 0.0
     try:
-        while done < trials:
-            asked = [study.ask(distributions) for _ in range(min(generation, trials - done))]
-            laws, flown = [], []
-            for t in asked:
-                try:
-                    laws.append(law_with(law_cls, table, t.params))
-                    flown.append(t)
-                except LawError as exc:  # a combination the law's own checks refuse
-                    t.set_user_attr("error", str(exc))
-                    study.tell(t, state=optuna.trial.TrialState.FAIL)
-            if laws:
-                status, metrics, wall = fly(train, laws)
-                flights_s += wall
-                for t, (st, me) in zip(flown, split_by_law(status, metrics, len(train), len(laws)), strict=True):
-                    s = trial_summary(st, me, cost)
-                    t.set_user_attr("parts", s)  # (one write: each attribute is a database round trip)
-                    if cost["constraints"]:  # feasible when <= 0: the worst member within the limits
-                        alpha, load = np.nan_to_num((s["peak_alpha_deg"], s["peak_load_factor_g"]), nan=1e3)
-                        t.set_constraint("alpha_excess_deg", float(alpha) - cost["alpha_limit_deg"])
-                        t.set_constraint("load_factor_excess_g", float(load) - cost["load_factor_limit_g"])
-                    study.tell(t, s["cost"])
-            done = len(study.get_trials(deepcopy=False, states=(complete,)))
-            if bar is not None:
-                bar.n = min(done, trials)
-                bar.set_postfix_str(f"best {study.best_value:.3f} s")
-                bar.refresh()
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="smigc-tune") as flyer:
+            pending = None
+            while True:
+                in_flight = len(pending[0]) if pending is not None else 0
+                upcoming = None
+                if done + in_flight < trials:
+                    flown, laws = ask(min(generation, trials - done - in_flight))
+                    if laws:
+                        upcoming = (flown, laws, flyer.submit(fly, train, laws))
+                if pending is not None:
+                    flights_s += tell(pending[0], pending[1], pending[2].result())
+                    done = len(study.get_trials(deepcopy=False, states=(complete,)))
+                    if bar is not None:
+                        bar.n = min(done, trials)
+                        bar.set_postfix_str(f"best {study.best_value:.3f} s")
+                        bar.refresh()
+                pending = upcoming
+                if pending is None and done >= trials:
+                    break
     except KeyboardInterrupt:
         for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
             study.tell(t.number, state=optuna.trial.TrialState.FAIL)
