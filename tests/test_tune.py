@@ -323,3 +323,13 @@ def test_smigc_report_renders_a_study(study):
     summary = json.loads((study / "summary.json").read_text())
     assert "tuning SMIGC" in page and 'id="best_so_far"' in page and 'id="pair"' in page
     assert f"{summary['best_cost']:.6g}" in page and f"{summary['validation_cost']:.6g}" in page
+
+
+def test_a_study_on_dask_workers_is_the_study_on_threads(campaign, tmp_path):
+    """--workers flies each generation on a local Dask cluster: the same trials, bit for bit."""
+    pytest.importorskip("dask.distributed")
+    assert tune_cli(campaign, tmp_path / "threads", "--trials", 9) == 0
+    assert tune_cli(campaign, tmp_path / "dask", "--trials", 9, "--workers", 2) == 0
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(tmp_path / "threads" / "trials.parquet"), pd.read_parquet(tmp_path / "dask" / "trials.parquet")
+    )

@@ -42,6 +42,11 @@ def add_tune_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the members (and of the sampler; default 0)")
     p.add_argument("--sampler-seed", type=int, help="seed of the sampler alone (default: --seed)")
     p.add_argument("--generation", type=int, help="candidates flown as one batch (default: 8; CMA-ES: its population)")
+    dask = p.add_mutually_exclusive_group()
+    dask.add_argument(
+        "--workers", type=int, help="fly the generations on a local Dask cluster of W processes (0: one per core)"
+    )
+    dask.add_argument("--scheduler", metavar="ADDRESS", help="fly the generations on this Dask scheduler's workers")
     p.add_argument("--storage", help="Optuna storage URL (default sqlite:///OUT/study.db), e.g. postgresql://...")
     p.add_argument("--resume", action="store_true", help="continue the study in OUT up to --trials")
     p.add_argument("--out", help="output folder (default out/<campaign>-tune-<law>)")
@@ -91,6 +96,8 @@ def cmd_tune(args) -> int:
             storage=args.storage,
             resume=args.resume,
             generation=args.generation,
+            workers=args.workers,
+            scheduler=args.scheduler,
             source=str(args.campaign),
             progress=progress(),
             report=lambda line: print(f"smigc: {line}", file=sys.stderr),

@@ -411,30 +411,52 @@ WINDOW_MIN = 16
 """Chunks submitted to Dask at once: this many per worker thread (at least WINDOW_MIN)."""
 
 
+def dask_client(workers: int | None, scheduler: str | None):
+    """A Dask client: of the scheduler at ``scheduler``, else of a local cluster of ``workers``
+    processes (all cores when 0 or None), one thread each, started with Ctrl-C ignored.
+
+    Returns ``(client, cluster, threads)``: ``cluster`` is None for a scheduler of the user's
+    own, ``threads`` the numba threads a task should use (1 locally; None: the worker's own).
+    """
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        return Client(scheduler, timeout="20s"), None, None
+    n = workers or os.cpu_count() or 1
+    with (
+        dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": DASK_MALLOC_TRIM_THRESHOLD}),
+        _workers_ignore_ctrl_c(),
+    ):
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+        )
+    return Client(cluster), cluster, 1
+
+
+def close_dask(client, cluster, interrupted: bool = False) -> None:
+    """Close what :func:`dask_client` opened; after Ctrl-C, quietly (Dask's shutdown warnings
+    say nothing the user needs)."""
+    if interrupted:
+        quiet_dask()
+        if cluster is not None:
+            with contextlib.suppress(Exception):
+                client.run(quiet_dask, wait=True)
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
 def _run_dask(spec, todo, out, workers, scheduler, bar, laws, chunk_fn=None):
     chunk_fn = run_chunk if chunk_fn is None else chunk_fn
-    import dask
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import as_completed
 
-    cluster = None
-    if scheduler is not None:
-        client = Client(scheduler, timeout="20s")
-        threads = None
-    else:
-        n = workers or os.cpu_count() or 1
-        with (
-            dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": DASK_MALLOC_TRIM_THRESHOLD}),
-            _workers_ignore_ctrl_c(),
-        ):
-            cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
-            )
-        client = Client(cluster)
-        threads = 1
+    client, cluster, threads = dask_client(workers, scheduler)
+    interrupted = False
     try:
         # A bounded window of chunks in flight, refilled as they finish: the scheduler never
         # holds the whole campaign (10^5+ chunks), and a chunk's result is only its count.
@@ -458,15 +480,10 @@ def _run_dask(spec, todo, out, workers, scheduler, bar, laws, chunk_fn=None):
         # Cancelling the chunks under way makes Dask log CancelledError warnings here and in
         # our own worker processes while it shuts down; the caller's message says what
         # happened and how to resume. (Workers of a cluster of the user's own are left alone.)
-        _quiet_dask()
-        if cluster is not None:
-            with contextlib.suppress(Exception):
-                client.run(_quiet_dask, wait=True)
+        interrupted = True
         raise
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        close_dask(client, cluster, interrupted)
 
 
 @contextlib.contextmanager
@@ -487,7 +504,7 @@ def _workers_ignore_ctrl_c():
         signal.signal(signal.SIGINT, previous)
 
 
-def _quiet_dask() -> None:
+def quiet_dask() -> None:
     """Silence Dask's (and its event loop's) logging for the rest of this process."""
     import logging
 

@@ -34,12 +34,10 @@ from pydantic import Field
 from smigc.config_base import StrictModel
 from smigc.engine.metrics import AIRFRAME_ALPHA_DEG, AIRFRAME_LOAD_FACTOR_G
 from smigc.laws.interface import Law, LawError
-from smigc.studies.dispersions import Dispersion, sample_member, stream_seed
+from smigc.studies.dispersions import Dispersion
+from smigc.studies.flyers import VALIDATION_STREAM, DaskFlyer, draw_members, fly, split_by_law  # noqa: F401
 from smigc.studies.search import SAMPLERS, default_generation, make_sampler, open_storage, without_none, write_json  # noqa: F401
 
-VALIDATION_STREAM = 0x76616C
-"""Validation members are drawn from the campaign seed mixed with this constant ("val"), a
-stream disjoint from the training members' (which use the campaign seed alone)."""
 STUDY_FILE = "study.db"
 TRIALS_FILE = "trials.parquet"
 BEST_FILE = "best.toml"
@@ -275,35 +273,6 @@ def search_space(law_cls: type[Law], given: list[str] | tuple[str, ...] = ()) ->
     return space
 
 
-def draw_members(base, dispersions: tuple[Dispersion, ...], seed: int, n: int, *, validation: bool = False) -> list:
-    """``n`` members of the campaign (scenarios, in index order), training or validation stream;
-    members whose sampled values make an invalid scenario are left out (see :func:`tune`)."""
-    stream = stream_seed(seed, VALIDATION_STREAM) if validation else seed
-    out = []
-    for i in range(n):
-        _, scenario = sample_member(base, dispersions, stream, i)
-        if not isinstance(scenario, str):
-            out.append(scenario)
-    return out
-
-
-def fly(members: list, laws: list[Law]) -> tuple[np.ndarray, dict[str, np.ndarray], float]:
-    """Fly every law on every member as one batch: (status, metrics, wall s), law-major order."""
-    from smigc.studies import batch
-
-    scenarios = [m for _ in laws for m in members]
-    controllers = [law for law in laws for _ in members]
-    result = batch.run(scenarios, controller=controllers)
-    return result.status, result.metrics, result.wall_time_s
-
-
-def split_by_law(status, metrics, n_members: int, n_laws: int):
-    """The batch of :func:`fly` cut back into one (status, metrics) per law."""
-    for j in range(n_laws):
-        sl = slice(j * n_members, (j + 1) * n_members)
-        yield status[sl], {name: values[sl] for name, values in metrics.items()}
-
-
 @dataclass(frozen=True)
 class TuneSetup:
     """What determines a study (checked again on ``--resume``)."""
@@ -351,6 +320,8 @@ def tune(
     storage: str | None = None,
     resume: bool = False,
     generation: int | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
     source: str = "",
     progress: bool = False,
     report: Callable[[str], None] | None = None,
@@ -362,7 +333,9 @@ def tune(
     ``out/summary.json``). ``trials`` counts completed trials in
     all, trial 0 (the defaults) included: with ``resume`` the study goes on to that count.
     Raises ``ValueError`` naming the option at fault; ``KeyboardInterrupt`` leaves a study that
-    resumes (its unfinished trials are marked failed).
+    resumes (its unfinished trials are marked failed). With ``workers`` (a local Dask cluster of
+    that many processes; 0: one per core) or ``scheduler`` (a Dask scheduler's address) the
+    generations fly on Dask (:class:`smigc.studies.flyers.DaskFlyer`), else on this process's threads.
     """
     import optuna
 
@@ -381,6 +354,10 @@ def tune(
         raise ValueError(f"--sampler-seed must be >= 0, got {sampler_seed}")
     if generation is not None and generation < 1:
         raise ValueError(f"--generation must be >= 1, got {generation}")
+    if workers is not None and workers < 0:
+        raise ValueError(f"--workers must be >= 0, got {workers}")
+    if workers is not None and scheduler is not None:
+        raise ValueError("give --workers or --scheduler, not both")
     cost = cost or CostConfig()
     say = report or (lambda message: None)
     defaults_law = base.law(law_spec)
@@ -439,9 +416,26 @@ def tune(
         if len(train) < members:
             say(f"{members - len(train)} of {members} training members are invalid scenarios and are left out")
         start = time.perf_counter()
-        flights_s = _run_trials(
-            study, law_cls, table, space, train, resolved, trials, generation, defaults_law, progress
-        )
+        if workers is not None or scheduler is not None:
+            from smigc.laws.registry import resolve_law_spec
+            from smigc.studies.montecarlo import close_dask, dask_client
+
+            client, cluster, threads = dask_client(workers, scheduler)
+            remote = DaskFlyer(client, setup.campaign, seed, members, resolve_law_spec(law_spec, Path.cwd()), threads)
+            interrupted = False
+            try:
+                flights_s = _run_trials(
+                    study, law_cls, table, space, train, resolved, trials, generation, defaults_law, progress, remote
+                )
+            except KeyboardInterrupt:
+                interrupted = True
+                raise
+            finally:
+                close_dask(client, cluster, interrupted)
+        else:
+            flights_s = _run_trials(
+                study, law_cls, table, space, train, resolved, trials, generation, defaults_law, progress
+            )
         summary = _finish(
             study,
             law_spec,
@@ -480,7 +474,9 @@ def _check_same(old: dict | None, new: dict) -> None:
         )
 
 
-def _run_trials(study, law_cls, table, space, train, cost, trials, generation, defaults_law, progress) -> float:
+def _run_trials(
+    study, law_cls, table, space, train, cost, trials, generation, defaults_law, progress, remote=None
+) -> float:
     """Ask, fly and tell generations until ``trials`` trials are complete; returns the flights' wall s.
 
     Generations are pipelined: generation k + 1 is asked (TPE counts the k-th's running trials
@@ -538,7 +534,7 @@ def _run_trials(study, law_cls, table, space, train, cost, trials, generation, d
                 if done + in_flight < trials:
                     flown, laws = ask(min(generation, trials - done - in_flight))
                     if laws:
-                        upcoming = (flown, laws, flyer.submit(fly, train, laws))
+                        upcoming = (flown, laws, flyer.submit(remote or (lambda laws: fly(train, laws)), laws))
                 if pending is not None:
                     flights_s += tell(pending[0], pending[1], pending[2].result())
                     done = len(study.get_trials(deepcopy=False, states=(complete,)))
