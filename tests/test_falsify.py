@@ -167,3 +167,11 @@ def test_smigc_report_renders_a_search(searched):
     summary = json.loads((searched / "summary.json").read_text())
     assert "against capture: FALSIFIED" in page and 'id="margins"' in page
     assert f"{summary['min_margin']:.6g}" in page
+
+
+def test_acmi_writes_the_worst_cases_tacview_file(scenario, tmp_path):
+    out = tmp_path / "a"
+    args = ["falsify", str(scenario), "--controller", "smigc", *BOX, "--budget", "4", "--no-random", "--acmi"]
+    assert cli.main([*args, "--out", str(out)]) == 0
+    files = list((out / "worst").glob("*.acmi"))
+    assert len(files) == 1 and files[0].read_text().startswith("FileType=text/acmi/tacview")

@@ -44,6 +44,9 @@ def add_falsify_parser(sub) -> None:
     p.add_argument("--generation", type=int, help="runs flown as one batch (default: CMA-ES's population, else 8)")
     p.add_argument("--no-random", action="store_true", help="skip the random-sampling comparison")
     p.add_argument("--out", help="output folder (default out/<scenario>-falsify-<law>)")
+    from smigc.cli.outputs import add_output_arguments
+
+    add_output_arguments(p, acmi=True, report=False)  # --acmi: the worst case's run, OUT/worst/<scenario>.acmi
     p.set_defaults(func=cmd_falsify)
 
 
@@ -97,6 +100,9 @@ def cmd_falsify(args) -> int:
     worst_scenario = load_scenario(out / F.WORST_FILE)
     result = simulate(worst_scenario)
     write_run(result, out / "worst")
+    from smigc.cli.outputs import write_requested
+
+    write_requested(args, out / "worst")
     verdict = "FALSIFIED" if summary["falsified"] else "not falsified"
     first = summary["first_falsified_trial"]
     print(
