@@ -32,9 +32,10 @@ from smigc.studies.campaign_files import read_campaign_spec
 TITLES = {"smigc": "SMIGC", "ppg-di": "PPG/DI", "smigc-sta": "SMIGC-STA", "smigc-ep": "SMIGC-EP"}
 
 
-def one_campaign_wall_s(base, dispersions, law_name: str, out: Path, members: int) -> float:
-    """The wall time of the study's training flights flown as one batch (every complete trial's
-    law on the same members): what the study costs without its sampler and storage."""
+def one_campaign_wall_s(base, dispersions, law_name: str, out: Path, members: int, validation: int = 0) -> float:
+    """The wall time of the study's flights flown as one batch (every complete trial's law on the
+    training members, then the defaults and the best on the validation members): what the study
+    costs without its sampler, storage and figures."""
     frame = pd.read_parquet(out / T.TRIALS_FILE)
     done = frame[frame["state"] == "COMPLETE"]
     cls = law_class(law_name)
@@ -42,8 +43,16 @@ def one_campaign_wall_s(base, dispersions, law_name: str, out: Path, members: in
     names = [c[len("param_") :] for c in frame.columns if c.startswith("param_")]
     laws = [T.law_with(cls, table, {n: row[f"param_{n}"] for n in names}) for _, row in done.iterrows()]
     train = T.draw_members(base, dispersions, 0, members)
+    scenarios = [m for _ in laws for m in train]
+    controllers = [law for law in laws for _ in train]
+    if validation:
+        summary = json.loads((out / T.SUMMARY_FILE).read_text())
+        valid = T.draw_members(base, dispersions, 0, validation, validation=True)
+        ends = [T.law_with(cls, table, summary["default_params"]), T.law_with(cls, table, summary["best_params"])]
+        scenarios += [m for _ in ends for m in valid]
+        controllers += [law for law in ends for _ in valid]
     start = time.perf_counter()
-    batch.run([m for _ in laws for m in train], controller=[law for law in laws for _ in train])
+    batch.run(scenarios, controller=controllers)
     return time.perf_counter() - start
 
 
@@ -78,7 +87,7 @@ def main() -> None:
                     out=folder,
                 )
                 if seed == 0:
-                    flights = one_campaign_wall_s(base, dispersions, law, folder, args.members)
+                    flights = one_campaign_wall_s(base, dispersions, law, folder, args.members, args.validation_members)
                     overheads[law] = (summary["wall_time_s"], flights)
             curves.setdefault(law, []).append(summary["best_so_far"])
             rows.append(
