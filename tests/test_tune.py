@@ -333,3 +333,13 @@ def test_a_study_on_dask_workers_is_the_study_on_threads(campaign, tmp_path):
     pd.testing.assert_frame_equal(
         pd.read_parquet(tmp_path / "threads" / "trials.parquet"), pd.read_parquet(tmp_path / "dask" / "trials.parquet")
     )
+
+
+def test_a_best_on_the_edge_of_its_range_is_said():
+    space = {
+        "k_per_s": T.SearchParam("k_per_s", 1.0, 100.0, True),
+        "omega_n_rps": T.SearchParam("omega_n_rps", 0.2, 5.0),
+    }
+    assert T.at_range_edge({"k_per_s": 99.0, "omega_n_rps": 2.0}, space) == ["k_per_s"]  # log: 0.2 % from 100
+    assert T.at_range_edge({"k_per_s": 90.0, "omega_n_rps": 0.22}, space) == ["omega_n_rps"]  # linear: 0.4 %
+    assert T.at_range_edge({"k_per_s": 10.0, "omega_n_rps": 2.6}, space) == []

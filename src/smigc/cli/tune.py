@@ -114,6 +114,13 @@ def cmd_tune(args) -> int:
             f"defaults {summary['default_validation_cost']:.3f} s"
         )
     print(f"  within 5 % of the best after {summary['trials_to_within_5pct']} trials")
+    for name in summary["best_at_range_edge"]:
+        r = summary["setup"]["space"][name]
+        print(
+            f"smigc: warning: the best {name} sits on an edge of its range {r['low']:g}..{r['high']:g}: "
+            "the optimum may lie beyond it (widen it with --param)",
+            file=sys.stderr,
+        )
     print(
         f"  {summary['wall_time_s']:.1f} s wall ({summary['flights_wall_time_s']:.1f} s of flights); wrote {out}/ "
         f"(run the best with `smigc run {out / T.BEST_FILE}`)"

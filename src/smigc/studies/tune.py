@@ -598,6 +598,7 @@ def _finish(
         "validation_cost": validation_cost,
         "default_validation_cost": default_validation_cost,
         "trials_to_within_5pct": trials_to_within(curve, WITHIN_FRACTION),
+        "best_at_range_edge": at_range_edge(best.params, space),
         "best_so_far": curve,
         "best_parts": dict(best.user_attrs.get("parts", {})),
         "cost_rule": COST_RULE,
@@ -608,6 +609,23 @@ def _finish(
 
     summary["figures"] = write_figures(study, frame, space, out)
     return summary
+
+
+EDGE_FRACTION = 0.01
+"""A best value within 1 % of its range (in the range's own scale) is said to sit on its edge."""
+
+
+def at_range_edge(values: dict[str, float], space: dict) -> list[str]:
+    """The parameters whose best value sits on an edge of its range (the optimum may lie beyond)."""
+    out = []
+    for name, p in space.items():
+        v = values.get(name)
+        if v is None:
+            continue
+        lo, hi, x = (math.log(p.low), math.log(p.high), math.log(v)) if p.log else (p.low, p.high, v)
+        if min(x - lo, hi - x) <= EDGE_FRACTION * (hi - lo):
+            out.append(name)
+    return out
 
 
 def trials_frame(study, space: dict):
