@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from smigc.studies.tune import SAMPLERS
+from smigc.studies.search import SAMPLERS, make_sampler
 
 
 def add_tune_parser(sub) -> None:
@@ -68,7 +68,7 @@ def cmd_tune(args) -> int:
     cost = _cost(sections["tune"], args.campaign)
     law = base.law(args.controller)
     T.search_space(type(law), args.param)  # a bad --param stops before anything compiles
-    T.make_sampler(args.sampler, args.seed, 1, cost.constraints)
+    make_sampler(args.sampler, args.seed, cost.constraints)
     name = "paper-dispersed" if str(args.campaign) == "paper-dispersed" else base.name
     out = Path(args.out) if args.out else Path("out") / f"{safe_folder_name(name)}-tune-{safe_folder_name(law.name)}"
     for note in notes:

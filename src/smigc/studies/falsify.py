@@ -18,7 +18,14 @@ import numpy as np
 
 from smigc.engine.metrics import AIRFRAME_ALPHA_DEG, AIRFRAME_LOAD_FACTOR_G, settling_window_s
 from smigc.studies.dispersions import Dispersion, check_against, parse_dispersions, set_path
-from smigc.studies.search import SAMPLERS, default_generation, make_sampler, write_json
+from smigc.studies.search import (
+    SAMPLERS,
+    default_generation,
+    make_sampler,
+    parse_interval,
+    write_json,
+    write_scenario_toml,
+)
 
 SPECS = {
     "capture": "the run completes and the LOS error settles below 1 deg (and stays there to the end)",
@@ -40,14 +47,7 @@ def parse_range(text: str) -> tuple[str, dict]:
         parts = rest.split(":")
         if len(parts) != 2:
             raise ValueError(f"{where}: expected PATH=LO:HI")
-        try:
-            low, high = float(parts[0]), float(parts[1])
-        except ValueError:
-            raise ValueError(f"{where}: LO and HI must be numbers") from None
-        if not (math.isfinite(low) and math.isfinite(high)):
-            raise ValueError(f"{where}: LO and HI must be finite")
-        if not low < high:
-            raise ValueError(f"{where}: the range is empty or reversed (LO must be < HI; got {low:g}:{high:g})")
+        low, high = parse_interval(parts[0], parts[1], where)
         return path, {"uniform": [low, high]}
     return path, {"choice": [_value(v.strip()) for v in rest.split(",")]}
 
@@ -150,7 +150,7 @@ def _search(base, law, box, spec, budget, sampler, seed, generation, limits, pro
     from smigc.studies import batch
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(direction="minimize", sampler=make_sampler(sampler, seed, len(box), False))
+    study = optuna.create_study(direction="minimize", sampler=make_sampler(sampler, seed, False))
     distributions = {
         d.path: optuna.distributions.FloatDistribution(*d.args)
         if d.kind == "uniform"
@@ -246,8 +246,6 @@ def falsify(
     """
     import pandas as pd
 
-    from smigc.studies.tune import write_best_toml
-
     if spec not in SPECS:
         raise ValueError(f"--spec must be one of {', '.join(SPECS)}; got {spec!r}")
     if budget < 1:
@@ -276,7 +274,14 @@ def falsify(
     frame = pd.DataFrame([{"search": "search", **r} for r in rows] + [{"search": "random", **r} for r in random_rows])
     frame.to_parquet(out / TRIALS_FILE, index=False)
     worst_values = {d.path: worst[d.path] for d in box}
-    write_best_toml(out / WORST_FILE, scenario_at(base, worst_values), law_spec, law, suffix="worst")
+    write_scenario_toml(
+        out / WORST_FILE,
+        scenario_at(base, worst_values),
+        f"{base.name}-worst",
+        law_spec,
+        law,
+        "written by smigc falsify: the worst case found, flown by the law searched",
+    )
     random_flown = [r["margin"] for r in random_rows if r["margin"] == r["margin"]]
     summary = {
         "law": law.name,

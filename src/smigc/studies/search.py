@@ -10,7 +10,21 @@ from pathlib import Path
 SAMPLERS = ("tpe", "cmaes", "random")
 
 
-def make_sampler(name: str, seed: int, n_params: int, constraints: bool):
+def parse_interval(low_text: str, high_text: str, where: str) -> tuple[float, float]:
+    """``LO`` and ``HI`` of a range given on the command line (``--param``, ``--range``): finite
+    numbers with LO < HI, else ``ValueError`` naming ``where``."""
+    try:
+        low, high = float(low_text), float(high_text)
+    except ValueError:
+        raise ValueError(f"{where}: LO and HI must be numbers") from None
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise ValueError(f"{where}: LO and HI must be finite")
+    if not low < high:
+        raise ValueError(f"{where}: the range is empty or reversed (LO must be < HI; got {low:g}:{high:g})")
+    return low, high
+
+
+def make_sampler(name: str, seed: int, constraints: bool):
     """An Optuna sampler: ``tpe`` (multivariate), ``cmaes`` or ``random``, seeded.
 
     ``constraints``: the trials carry constraints (``Trial.set_constraint``), which only TPE
@@ -53,6 +67,22 @@ def without_none(value):
     if isinstance(value, list):
         return [without_none(v) for v in value]
     return value
+
+
+def write_scenario_toml(path: Path, scenario, name: str, law_spec: str, law, header: str) -> None:
+    """``scenario`` flown by ``law`` as a complete scenario file named ``name`` (``smigc run``
+    takes it): ``best.toml`` of a study, ``worst.toml`` of a falsification. A law file is named
+    by its absolute path, so that the file may move."""
+    import tomli_w
+
+    from smigc.laws.registry import resolve_law_spec
+    from smigc.outputs import atomic
+
+    data = without_none(scenario.model_dump(mode="json"))
+    data["name"] = name
+    kind = resolve_law_spec(law_spec, Path.cwd())
+    data["controller"] = {"kind": kind, type(law).name: law.params.model_dump(mode="json")}
+    atomic.write_text(path, f"# {header}\n" + tomli_w.dumps(data))
 
 
 def write_json(path: Path, data: dict) -> None:

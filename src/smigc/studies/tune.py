@@ -4,7 +4,7 @@ The method, and what it cannot do, is in ``docs/tune.md``. In short:
 
 - **Common random numbers.** Every trial flies the same ``members`` engagements, drawn once from
   the campaign's dispersions and seed; ``validation_members`` more are drawn from a disjoint
-  stream (:data:`VALIDATION_STREAM`) and never shown to the sampler. Trial 0 is the law's
+  stream (:data:`smigc.studies.flyers.VALIDATION_STREAM`) and never shown to the sampler. Trial 0 is the law's
   defaults (its ``[controller.<law>]`` table in the campaign file, else its ``Params``).
 - **The cost** of a trial is the mean over its members of :func:`member_costs` (seconds): the
   time after which the LOS error stays below 1 deg; a completed run that never settles costs
@@ -35,8 +35,15 @@ from smigc.config_base import StrictModel
 from smigc.engine.metrics import AIRFRAME_ALPHA_DEG, AIRFRAME_LOAD_FACTOR_G
 from smigc.laws.interface import Law, LawError
 from smigc.studies.dispersions import Dispersion
-from smigc.studies.flyers import VALIDATION_STREAM, DaskFlyer, draw_members, fly, split_by_law  # noqa: F401
-from smigc.studies.search import SAMPLERS, default_generation, make_sampler, open_storage, without_none, write_json  # noqa: F401
+from smigc.studies.flyers import DaskFlyer, draw_members, fly, split_by_law
+from smigc.studies.search import (
+    default_generation,
+    make_sampler,
+    open_storage,
+    parse_interval,
+    write_json,
+    write_scenario_toml,
+)
 
 STUDY_FILE = "study.db"
 TRIALS_FILE = "trials.parquet"
@@ -182,14 +189,7 @@ def parse_param(text: str) -> SearchParam:
         raise ValueError(f"{where}: expected NAME=LO:HI or NAME=LO:HI:log")
     if len(parts) == 3 and parts[2].strip() not in ("log", "linear"):
         raise ValueError(f"{where}: the scale is 'log' or 'linear', got {parts[2]!r}")
-    try:
-        low, high = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise ValueError(f"{where}: LO and HI must be numbers") from None
-    if not (math.isfinite(low) and math.isfinite(high)):
-        raise ValueError(f"{where}: LO and HI must be finite")
-    if not low < high:
-        raise ValueError(f"{where}: the range is empty or reversed (LO must be < HI; got {low:g}:{high:g})")
+    low, high = parse_interval(parts[0], parts[1], where)
     log = len(parts) == 3 and parts[2].strip() == "log"
     if log and low <= 0.0:
         raise ValueError(f"{where}: a log range needs LO > 0, got {low:g}")
@@ -365,7 +365,7 @@ def tune(
     table = defaults_law.params.model_dump(mode="python")
     space = search_space(law_cls, params)
     resolved = cost.resolved(defaults_law, base.simulation.duration_s)
-    sampler_obj = make_sampler(sampler, sampler_seed, len(space), cost.constraints)
+    sampler_obj = make_sampler(sampler, sampler_seed, cost.constraints)
     generation = generation or default_generation(sampler, len(space))
 
     out = Path(out)
@@ -405,7 +405,7 @@ def tune(
             for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
                 study.tell(t.number, state=optuna.trial.TrialState.FAIL)  # an interrupted generation
             done = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
-            study.sampler = make_sampler(sampler, sampler_seed + done, len(space), cost.constraints)
+            study.sampler = make_sampler(sampler, sampler_seed + done, cost.constraints)
         else:
             study.set_user_attr("setup", setup.to_json())
             study.set_user_attr("smigc_version", _version())
@@ -583,7 +583,14 @@ def _finish(
             validation_cost = trial_summary(s1, m1, cost)["cost"]
     frame = trials_frame(study, space)
     frame.to_parquet(out / TRIALS_FILE, index=False)
-    write_best_toml(out / BEST_FILE, base, law_spec, best_law)
+    write_scenario_toml(
+        out / BEST_FILE,
+        base,
+        f"{base.name}-tuned",
+        law_spec,
+        best_law,
+        "written by smigc tune: the campaign's nominal scenario, flown by the best trial's law",
+    )
     curve = best_so_far(frame)
     summary = {
         "law": law_cls.name,
@@ -663,23 +670,3 @@ def trials_to_within(curve: list[float], fraction: float) -> int:
     best = curve[-1]
     limit = best + fraction * abs(best)
     return next(i + 1 for i, v in enumerate(curve) if v <= limit)
-
-
-def write_best_toml(path: Path, base, law_spec: str, law: Law, *, suffix: str = "tuned") -> None:
-    """``base`` (a campaign's nominal scenario, or a falsifier's worst case) flown by ``law``, as a
-    complete scenario file: ``smigc run`` takes it."""
-    import tomli_w
-
-    from smigc.laws.registry import resolve_law_spec
-    from smigc.outputs import atomic
-
-    data = without_none(base.model_dump(mode="json"))
-    data["name"] = f"{base.name}-{suffix}"
-    kind = resolve_law_spec(law_spec, Path.cwd())  # a law file by its absolute path: the file may move
-    data["controller"] = {"kind": kind, type(law).name: law.params.model_dump(mode="json")}
-    header = (
-        "# written by smigc tune: the campaign's nominal scenario, flown by the best trial's law\n"
-        if suffix == "tuned"
-        else "# written by smigc falsify: the worst case found, flown by the law searched\n"
-    )
-    atomic.write_text(path, header + tomli_w.dumps(data))
