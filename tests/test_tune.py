@@ -275,7 +275,7 @@ def test_a_tune_table_is_checked(tmp_path, capsys):
     path.write_text(CAMPAIGN + "\n[tune]\nstop_cost = 10.0\n")
     args = ["tune", str(path), "--controller", "smigc", "--trials", "2", "--members", "2", "--out", str(tmp_path / "o")]
     assert cli.main(args) == 2
-    assert "did you mean 'stop_cost_s'" in capsys.readouterr().err
+    assert "did you mean `stop_cost_s`" in capsys.readouterr().err
     path.write_text(CAMPAIGN + "\n[tune]\nalpha_limit_deg = -3.0\n")
     assert cli.main(args) == 2
     assert "must be > 0; got -3" in capsys.readouterr().err

@@ -53,6 +53,17 @@ _BOUNDS = {
 _VALUE_ERROR = "Value error, "
 
 
+def unknown_key_text(valid: list[str], where: str, key: str) -> str:
+    """Why ``key`` is not valid in the table ``where``: its valid keys, and the nearest one."""
+    import difflib
+
+    msg = f"unknown key; valid keys of {where}: {', '.join(valid)}"
+    near = difflib.get_close_matches(str(key), valid, n=1, cutoff=0.5)
+    if near:
+        msg += f" (did you mean `{near[0]}`?)"
+    return msg
+
+
 def show_value(value) -> str:
     """A value as a user wrote it: numbers to at most 6 significant digits, text quoted, TOML booleans."""
     if isinstance(value, bool):

@@ -27,6 +27,7 @@ from smigc.config_base import (
     between,
     error_text,
     merge_union_errors,
+    unknown_key_text,
 )
 from smigc.engine.sensors import MIN_SAMPLE_RATE_HZ
 from smigc.laws.interface import Law, LawError
@@ -419,13 +420,8 @@ def unknown_key_message(section: tuple | list, key: str) -> str:
     model = section_model(section)
     if model is None:
         return "unknown key (check the spelling)"
-    valid = list(model.model_fields)
     where = f"[{'.'.join(map(str, section))}]" if section else "the top level"
-    msg = f"unknown key; valid keys of {where}: {', '.join(valid)}"
-    near = difflib.get_close_matches(str(key), valid, n=1, cutoff=0.5)
-    if near:
-        msg += f" (did you mean `{near[0]}`?)"
-    return msg
+    return unknown_key_text(list(model.model_fields), where, key)
 
 
 _TYPE_NAMES = {"float_type": "a number", "int_type": "an integer", "bool_type": "true or false"}

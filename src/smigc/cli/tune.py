@@ -130,20 +130,17 @@ def cmd_tune(args) -> int:
 
 def _cost(table: dict, source) -> object:
     """The ``[tune]`` table as a :class:`~smigc.studies.tune.CostConfig`; one line naming the key at fault."""
-    import difflib
-
     from pydantic import ValidationError
 
-    from smigc.config_base import error_text
+    from smigc.config_base import error_text, unknown_key_text
     from smigc.studies.tune import CostConfig
 
     if not isinstance(table, dict):
         raise ValueError(f"{source}: [tune] must be a table")
     for key in table:
         if key not in CostConfig.model_fields:
-            near = difflib.get_close_matches(key, list(CostConfig.model_fields), n=1, cutoff=0.6)
-            hint = f"; did you mean {near[0]!r}?" if near else f" (keys: {', '.join(CostConfig.model_fields)})"
-            raise ValueError(f"{source}: [tune] {key}: unknown key{hint}")
+            text = unknown_key_text(list(CostConfig.model_fields), "[tune]", key)
+            raise ValueError(f"{source}: [tune] {key}: {text}")
     try:
         return CostConfig(**table)
     except ValidationError as exc:
