@@ -12,35 +12,16 @@ from pathlib import Path
 
 import pytest
 
+from law_sources import level_law
 from smigc import cli
 from smigc.laws import LawError
 from smigc.laws.registry import law_code, resolve_law_spec
 from smigc.scenario import load_scenario
 
-LAW = """
-import sys
-from numba import njit
-from smigc.laws import Law, LawParams, OK
-
-print("LAW FILE {tag} RAN", file=sys.stderr)
-
-@njit(cache=True)
-def level_step(obs, params, state, tables, cmd_deg, diag):
-    cmd_deg[0] = 0.0
-    cmd_deg[1] = -2.0
-    cmd_deg[2] = 0.0
-    return OK
-
-class Level(Law):
-    name = "{name}"
-    Params = LawParams
-    step = level_step
-"""
-
 
 def _law(path: Path, tag: str, name: str = "level") -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(LAW.format(tag=tag, name=name))
+    path.write_text(level_law(name, banner=f"LAW FILE {tag} RAN"))
     return path
 
 

@@ -11,32 +11,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from law_sources import level_law
 from smigc import cli
 from smigc.engine.metrics import AIRFRAME_EXCURSION_S, airframe_warnings
 from smigc.laws import LawError, make_law
 from smigc.scenario import scenario_from_dict
 
+NO_PARAMS_BANNER = "THIS LAW FILE RAN"
+
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "laws" / "lead_pursuit.py"
-
-NO_PARAMS_LAW = """
-import sys
-from numba import njit
-from smigc.laws import Law, LawParams, OK
-
-print("THIS LAW FILE RAN", file=sys.stderr)
-
-@njit(cache=True)
-def level_step(obs, params, state, tables, cmd_deg, diag):
-    cmd_deg[0] = 0.0
-    cmd_deg[1] = -2.0
-    cmd_deg[2] = 0.0
-    return OK
-
-class Level(Law):
-    name = "level"
-    Params = LawParams
-    step = level_step
-"""
 
 
 def one_line_error(capsys) -> str:
@@ -75,7 +58,7 @@ def test_unknown_law_parameter_lists_the_parameters_and_suggests_the_nearest(tmp
 
 def test_a_law_without_parameters_says_so(tmp_path):
     path = tmp_path / "no_params.py"
-    path.write_text(NO_PARAMS_LAW)
+    path.write_text(level_law(banner=NO_PARAMS_BANNER))
     with pytest.raises(LawError, match=r"^controller\.level\.gain: unknown parameter; \[controller\.level\] takes no "):
         make_law(f"{path}:Level", {"gain": 1.0})
 
@@ -93,10 +76,10 @@ def test_a_law_file_without_its_class_names_the_class_without_running_the_file(t
     assert "name the class too, 'path/to/file.py:Class'; classes in lead_pursuit.py: LeadPursuit" in err
     assert f"(did you mean '{EXAMPLE}:LeadPursuit'?)" in err
     path = tmp_path / "no_params.py"
-    path.write_text(NO_PARAMS_LAW)
+    path.write_text(level_law(banner=NO_PARAMS_BANNER))
     with pytest.raises(LawError, match=r"classes in no_params\.py: Level \(did you mean '.*no_params\.py:Level'\?\)"):
         make_law(str(path))
-    assert "THIS LAW FILE RAN" not in capsys.readouterr().err  # a suggestion reads the file, never runs it
+    assert NO_PARAMS_BANNER not in capsys.readouterr().err  # a suggestion reads the file, never runs it
     with pytest.raises(LawError, match=r"law 'nowhere/law\.py': no such file nowhere/law\.py \(a law in a file is"):
         make_law("nowhere/law.py")
     with pytest.raises(LawError, match=r"a law in a module is named 'module:Class' \(e\.g\. 'my_pkg\.laws:MyLaw'\)"):
@@ -201,7 +184,7 @@ def test_a_run_beyond_the_airframe_warns_on_screen_and_in_the_summary(tmp_path, 
 def test_the_airframe_warning_does_not_depend_on_the_law(tmp_path, capsys):
     """A law of the user's own that pulls hard gets the same warning (the check reads the history)."""
     pull = tmp_path / "pull.py"
-    pull.write_text(NO_PARAMS_LAW.replace("cmd_deg[1] = -2.0", "cmd_deg[1] = -5.0").replace("level", "pull"))
+    pull.write_text(level_law("pull", banner=NO_PARAMS_BANNER, elevator_deg=-5.0, step="pull_step"))
     fast = tmp_path / "fast.toml"
     fast.write_text("[chaser]\nspeed_mps = 250.0\n[simulation]\nduration_s = 3.0\n")
     assert cli.main(["run", str(fast), "--controller", f"{pull}:Level", "--out", str(tmp_path / "pull")]) == 0
@@ -230,7 +213,7 @@ def test_laws_describes_only_the_laws_asked_for(capsys):
 def user_law_campaign(tmp_path_factory):
     folder = tmp_path_factory.mktemp("campaign_law")
     law = folder / "no_params.py"
-    law.write_text(NO_PARAMS_LAW)
+    law.write_text(level_law(banner=NO_PARAMS_BANNER))
     spec = folder / "short.toml"
     spec.write_text('[simulation]\nduration_s = 0.3\n[dispersions]\n"chaser.heading_deg" = { uniform = [-5.0, 5.0] }\n')
     out = folder / "mc"

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from law_sources import level_law
 from smigc import cli
 from smigc.outputs.acmi import default_acmi_path
 from smigc.outputs.rundir import FOLDER_NAME_CHARS, RunFolder, safe_folder_name
@@ -34,23 +35,6 @@ HOSTILE = [
     "x" * 300,
     "é" * 300,
 ]
-
-ESCAPING_LAW = """
-from numba import njit
-from smigc.laws import Law, LawParams, OK
-
-@njit(cache=True)
-def level_step(obs, params, state, tables, cmd_deg, diag):
-    cmd_deg[0] = 0.0
-    cmd_deg[1] = -2.0
-    cmd_deg[2] = 0.0
-    return OK
-
-class Escaping(Law):
-    name = "../../escaping-law"
-    Params = LawParams
-    step = level_step
-"""
 
 
 @pytest.mark.parametrize("name", ["paper", "paper-dispersed", "lead-pursuit", "smigc-sta", "My run 2", "héllo_v1.2+b"])
@@ -109,7 +93,7 @@ def test_run_writes_inside_out_whatever_the_scenario_name(deep_cwd, tmp_path, na
 
 def test_run_and_compare_write_inside_out_whatever_the_law_name(deep_cwd, tmp_path, capsys):
     law = tmp_path / "escaping_law.py"
-    law.write_text(ESCAPING_LAW)
+    law.write_text(level_law("../../escaping-law", cls="Escaping"))
     scenario = _scenario(tmp_path, "../../../x")
     before = _files_under(tmp_path)
     assert cli.main(["run", str(scenario), "--controller", f"{law}:Escaping"]) == 0
