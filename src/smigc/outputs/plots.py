@@ -398,13 +398,10 @@ def _attitude_panels(axes, res, zoomed: bool = False) -> None:
     axes[2].plot(t, res["beta_deg"][rows], label="beta")
 
 
-_ATTITUDE_LEGENDS = ("center right", "upper right", "upper right")
-"""Where Figure 4's legends go, by row (alpha's clear of its limit line)."""
-
-
-def figure_attitude(runs):
-    """Figure 4: angle of attack (with the F-16's limit, :data:`ALPHA_LIMIT_DEG`), roll angle
-    and sideslip (with PPG/DI's commands), over the whole run and its first :data:`ZOOM_S`."""
+def _three_row_figure(runs, draw, label):
+    """Figures 4 and 5: three rows per run, over the whole run and its first :data:`ZOOM_S`.
+    ``draw(axes, res, zoomed=False)`` plots a column's three panels, ``label(axes)`` labels the
+    full column's; a run that did not fly gets blank columns that say why."""
     fig, full, zoom = _zoomed_columns(runs, 3, 8.0)
     for j, ((_, res), lab) in enumerate(zip(runs, _labels(runs), strict=True)):
         full[0, j].set_title(_title(lab, res))
@@ -412,16 +409,30 @@ def figure_attitude(runs):
             _blank_column(full[:, j], res)
             _blank_column(zoom[:, j], res, say=False)
             continue
-        _attitude_panels(full[:, j], res)
-        _attitude_panels(zoom[:, j], res, zoomed=True)
-        names = ("alpha [deg]", "roll [deg]", "beta [deg]")
-        for ax, name, where in zip(full[:, j], names, _ATTITUDE_LEGENDS, strict=True):
-            ax.set_ylabel(name)
-            ax.grid(True, alpha=0.3)
-            ax.legend(loc=where, fontsize="small")
+        draw(full[:, j], res)
+        draw(zoom[:, j], res, zoomed=True)
+        label(full[:, j])
         full[2, j].set_xlabel("time [s]")
         _finish_zoom(full[:, j], zoom[:, j], res)
     return fig
+
+
+_ATTITUDE_LEGENDS = ("center right", "upper right", "upper right")
+"""Where Figure 4's legends go, by row (alpha's clear of its limit line)."""
+
+
+def figure_attitude(runs):
+    """Figure 4: angle of attack (with the F-16's limit, :data:`ALPHA_LIMIT_DEG`), roll angle
+    and sideslip (with PPG/DI's commands), over the whole run and its first :data:`ZOOM_S`."""
+
+    def label(axes) -> None:
+        names = ("alpha [deg]", "roll [deg]", "beta [deg]")
+        for ax, name, where in zip(axes, names, _ATTITUDE_LEGENDS, strict=True):
+            ax.set_ylabel(name)
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc=where, fontsize="small")
+
+    return _three_row_figure(runs, _attitude_panels, label)
 
 
 _SURFACE_ROWS = (("aileron_cmd_deg", "aileron"), ("elevator_cmd_deg", "elevator"), ("rudder_cmd_deg", "rudder"))
@@ -440,22 +451,14 @@ def figure_surfaces(runs):
     """Figure 5: aileron, elevator and rudder commands with the surfaces' position limits
     (:data:`smigc.f16.actuators.POSITION_LIMIT_DEG`), over the whole run and its first
     :data:`ZOOM_S`."""
-    fig, full, zoom = _zoomed_columns(runs, 3, 8.0)
-    for j, ((_, res), lab) in enumerate(zip(runs, _labels(runs), strict=True)):
-        full[0, j].set_title(_title(lab, res))
-        if not _flew(res):
-            _blank_column(full[:, j], res)
-            _blank_column(zoom[:, j], res, say=False)
-            continue
-        _surface_panels(full[:, j], res)
-        _surface_panels(zoom[:, j], res, zoomed=True)
-        for ax, (_, surface) in zip(full[:, j], _SURFACE_ROWS, strict=True):
+
+    def label(axes) -> None:
+        for ax, (_, surface) in zip(axes, _SURFACE_ROWS, strict=True):
             ax.set_ylabel(f"{surface} cmd [deg]")
             ax.grid(True, alpha=0.3)
             ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.92), fontsize="small")  # below the limit
-        full[2, j].set_xlabel("time [s]")
-        _finish_zoom(full[:, j], zoom[:, j], res)
-    return fig
+
+    return _three_row_figure(runs, _surface_panels, label)
 
 
 def has_disturbance(res) -> bool:
