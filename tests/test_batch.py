@@ -281,6 +281,30 @@ def test_across_the_sub_batch_boundary_and_thread_counts():
     assert len(set(flown.metrics["initial_los_error_deg"].tolist())) > n // 2
 
 
+@pytest.mark.parametrize("m", [2, 3, 7, 8, 9, 31, 240, 1001])
+def test_guided_scheduling_flies_every_row_once_and_ends_on_single_rows(monkeypatch, m):
+    """fly_arrays hands each row to exactly one call, the calls shrink as the batch drains,
+    and the last ones are one row long (so the last thread waits for at most one flight)."""
+    calls = []
+
+    def fake_run(step_fn, air_fn, S, C, P, T, LP, LS, AP, AS, M, rows, hist):
+        assert rows.dtype == np.int64 and rows.flags.c_contiguous
+        calls.append(rows.copy())
+        M[rows, 0] += 1.0
+
+    monkeypatch.setattr(batch.E, "rows_kernel", lambda: fake_run)
+    monkeypatch.setattr(batch.E, "air_kernel", lambda air_on: None)
+    monkeypatch.setattr(batch, "threads", lambda: 2)
+    S, M = np.zeros((m, 3)), np.zeros((m, 1))
+    AP = np.zeros((m, 1))
+    batch.fly_arrays(None, S, S, S, None, S, S, AP, AP, M, 0, None)
+    np.testing.assert_array_equal(M[:, 0], np.ones(m))
+    sizes = sorted((len(c) for c in calls), reverse=True)
+    assert sizes[-1] == 1
+    assert sizes[0] <= max(1, m // (batch.QUEUES_PER_THREAD * 2))
+    assert all(np.array_equal(c, np.arange(c[0], c[0] + len(c))) for c in calls)  # contiguous runs
+
+
 _MEMORY_SCRIPT = textwrap.dedent(
     """
     import copy, json, resource, sys

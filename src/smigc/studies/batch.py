@@ -11,6 +11,7 @@ accumulated online, so a batch without histories needs about 1 kB per engagement
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -29,8 +30,11 @@ from smigc.sim import LATE_WINDOW_START_S, ensure_compiled, outcome, pack
 SUB_BATCH = 512
 """Engagements per compiled call: bounds history memory and paces the progress bar."""
 QUEUES_PER_THREAD = 4
-"""Queues a sub-batch is split into per thread: members that stop early leave a thread idle
-for at most about a quarter of its share."""
+"""Guided scheduling: a thread takes the next 1 / (QUEUES_PER_THREAD x threads) of the rows not
+yet taken (at least one), so that the calls start long and end one engagement long. The last
+thread to finish waits for at most one engagement's flight, however unequal the flights are
+(0.7.0 split the rows into fixed queues, four per thread: a 240-row tuning generation left a
+thread idle for up to a queue, 30 flights)."""
 
 
 @dataclass
@@ -204,28 +208,37 @@ def fly_arrays(step_fn, S, C, P, T, LP, LS, AP, AS, M, rows: int, hist) -> None:
     """Fly every row of the stacked arrays (one engagement a row) through the single run's
     loop (:func:`smigc.engine.run_rows`), on numba's number of threads.
 
-    The rows are split into contiguous queues, four per thread (one on one thread), so that a
-    thread that draws short engagements takes another queue. All rows fly in real air or all
-    in still air (``AP`` one float wide): the batch groups them. ``rows`` is the history's
-    row count (unused here: ``hist`` carries it).
+    Each thread takes contiguous runs of rows that shrink as the batch drains
+    (:data:`QUEUES_PER_THREAD`), so that a thread that draws short engagements takes more.
+    Rows are independent, so which thread flies a row changes none of its bits. All rows fly
+    in real air or all in still air (``AP`` one float wide): the batch groups them. ``rows``
+    is the history's row count (unused here: ``hist`` carries it).
     """
     run = E.rows_kernel()
     air_fn = E.air_kernel(AP.shape[1] > 1)
     m = S.shape[0]
     n_threads = min(threads(), m)
-    size = m if n_threads == 1 else max(1, -(-m // (QUEUES_PER_THREAD * n_threads)))
-    queues = [np.arange(i, min(i + size, m), dtype=np.int64) for i in range(0, m, size)]
-
-    def one(queue: np.ndarray) -> None:
-        run(step_fn, air_fn, S, C, P, T, LP, LS, AP, AS, M, queue, hist)
-
+    order = np.arange(m, dtype=np.int64)
     if n_threads <= 1:
-        for q in queues:
-            one(q)
+        run(step_fn, air_fn, S, C, P, T, LP, LS, AP, AS, M, order, hist)
         return
+    lock = threading.Lock()
+    taken = [0]
+    parts = QUEUES_PER_THREAD * n_threads
+
+    def worker() -> None:
+        while True:
+            with lock:
+                i = taken[0]
+                if i >= m:
+                    return
+                j = i + max(1, (m - i) // parts)
+                taken[0] = j
+            run(step_fn, air_fn, S, C, P, T, LP, LS, AP, AS, M, order[i:j], hist)
+
     with ThreadPoolExecutor(max_workers=n_threads) as pool:
-        for _ in pool.map(one, queues):
-            pass
+        for future in [pool.submit(worker) for _ in range(n_threads)]:
+            future.result()
 
 
 def _fly(members, packed, scenarios, T, histories, status, messages, controllers, tuning, metrics, hist_out):
