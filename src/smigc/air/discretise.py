@@ -102,22 +102,6 @@ def discretise_filter(A, B, n, dt, Phi, Qd, work, a):
     work : ndarray (4, MAX_ORDER, MAX_ORDER), a : ndarray (MAX_TERMS, MAX_ORDER)
         Work space (a refresh allocates it once for all chains).
     """
-    if n == 1:
-        _discretise_n(A, B, 1, dt, Phi, Qd, work, a)
-    elif n == 2:
-        _discretise_n(A, B, 2, dt, Phi, Qd, work, a)
-    elif n == 3:
-        _discretise_n(A, B, 3, dt, Phi, Qd, work, a)
-    elif n == 4:
-        _discretise_n(A, B, 4, dt, Phi, Qd, work, a)
-    else:
-        _discretise_n(A, B, n, dt, Phi, Qd, work, a)
-
-
-@njit(cache=_CACHE, inline="always")
-def _discretise_n(A, B, n, dt, Phi, Qd, work, a):
-    """:func:`discretise_filter`'s body, inlined once per order so that each copy has constant loop
-    bounds (unrolled by the compiler: the refreshes' 1x1 to 4x4 products are short)."""
     norm = 0.0
     for j in range(n):
         col = 0.0
