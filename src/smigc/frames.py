@@ -11,11 +11,12 @@ import math
 from numba import njit
 
 from smigc.f16 import kernels
+from smigc.f16.numerics import INLINE
 
 _CACHE = True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def wind_axis_angles(x, xd):
     """See :func:`wind_axis_angles_trig`; this evaluates the attitude sines and cosines itself,
     with the function the observation takes them from (``kernels.sincos``), so that both give
@@ -27,7 +28,7 @@ def wind_axis_angles(x, xd):
     return wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     """Flight-path angle, heading, wind bank and their rates from a state and its derivative.
 
@@ -81,7 +82,7 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     return gamma, lam, mu, gamma_dot, lam_dot_cg, mu_dot, cg, sg, cl, sl, cm, sm
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def wind_axis_rates(x, xd, ca, sa, cb, sb, cg, sg, cm, sm):
     """(gamma_dot, lam_dot_cos_gamma, mu_dot) of :func:`wind_axis_angles_trig` from the body
     rates, the model's alpha-dot and beta-dot in ``xd``, and the cosines and sines of alpha,
@@ -100,7 +101,7 @@ def wind_axis_rates(x, xd, ca, sa, cb, sb, cg, sg, cm, sm):
     return gamma_dot, lam_dot_cg, mu_dot
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def to_velocity_axes(cg, sg, cl, sl, vn, ve, vd):
     """Rotate an NED vector into velocity axes C_vn = R2(gamma) R3(lambda) (no bank).
 

@@ -12,13 +12,15 @@ import math
 import numpy as np
 from numba import njit
 
+from smigc.f16.numerics import INLINE
+
 _CACHE = True
 
 CHANNELS_PER_STEP = 64
 """Channels available to one seed at one step."""
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def splitmix64(z):
     """One round of SplitMix64 (Steele, Lea & Flood 2014) on a uint64."""
     z = z + np.uint64(0x9E3779B97F4A7C15)
@@ -90,13 +92,13 @@ def _ziggurat_tables(n: int = ZIGGURAT_LAYERS) -> tuple[float, np.ndarray, np.nd
 _ZIG_R, _ZIG_X, _ZIG_RATIO, _ZIG_F = _ziggurat_tables()
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _unit(h):
     """Uniform in [0, 1) from the top 53 bits of a uint64."""
     return (h >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def draw_key(seed, step, channel):
     """The uint64 key of (seed, step, channel) that :func:`noise_normal` and
     :func:`normal_draw` hash their words from."""
@@ -107,7 +109,7 @@ GOLDEN64 = 0x9E3779B97F4A7C15
 """SplitMix64's increment: word j of the stream from a key is ``splitmix64(key + j GOLDEN64)``."""
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def normal_draw(seed, step, channel):
     """Standard normal draw that depends only on (seed, step, channel): the ziggurat.
 
@@ -119,7 +121,7 @@ def normal_draw(seed, step, channel):
     return ziggurat(draw_key(seed, step, channel))
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def stream_normal(key, j):
     """Draw ``j`` (0, 1, ...) of the stream keyed by ``key`` (:func:`draw_key`): the ziggurat
     started from word j of SplitMix64's own stream from the key, ``splitmix64(key + (j + 1)
@@ -128,7 +130,7 @@ def stream_normal(key, j):
     return ziggurat(key + np.uint64(j) * np.uint64(GOLDEN64))
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def ziggurat(h):
     """A standard normal from the SplitMix64 chain after the uint64 ``h`` (Marsaglia & Tsang's
     ziggurat on :data:`ZIGGURAT_LAYERS` strips; see :func:`normal_draw`)."""

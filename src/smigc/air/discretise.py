@@ -10,6 +10,8 @@ import math
 import numpy as np
 from numba import njit
 
+from smigc.f16.numerics import INLINE
+
 _CACHE = True
 
 MAX_ORDER = 4
@@ -21,7 +23,7 @@ _INV = np.array([0.0] + [1.0 / m for m in range(1, MAX_TERMS + 1)])
 """1 / m: the series multiply by it (no division in their loops)."""
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _matmul(X, Y, n, Z):
     """Z = X Y on the leading n×n blocks (Z distinct from X and Y); no BLAS call for 4×4."""
     for i in range(n):
@@ -32,7 +34,7 @@ def _matmul(X, Y, n, Z):
             Z[i, j] = acc
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _congruence(F, Q, n, W, Z):
     """Z = F Q Fᵀ on the leading n×n blocks (W work; Z distinct from F and Q)."""
     _matmul(F, Q, n, W)
@@ -44,7 +46,7 @@ def _congruence(F, Q, n, W, Z):
             Z[i, j] = acc
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def add_congruence(F, Q, n, W, Z):
     """Q ← Q + F Q Fᵀ on the leading n×n blocks (W, Z work)."""
     _congruence(F, Q, n, W, Z)
@@ -53,7 +55,7 @@ def add_congruence(F, Q, n, W, Z):
             Q[i, j] += Z[i, j]
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def symmetrize(Q, n):
     """Q ← (Q + Qᵀ) / 2 on the leading n×n block (round-off in a covariance's two halves)."""
     for r in range(n):
@@ -63,7 +65,7 @@ def symmetrize(Q, n):
             Q[q, r] = sym
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def square(F, n, W):
     """F ← F F on the leading n×n block (W work)."""
     _matmul(F, F, n, W)

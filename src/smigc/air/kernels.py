@@ -141,6 +141,7 @@ from smigc.air.layout import (  # noqa: F401  (re-exported: the air block's name
     V_MIN_FPS,
 )
 from smigc.air.milspec import sigma_length_fps_ft
+from smigc.f16.numerics import INLINE
 from smigc.rng import draw_key, stream_normal
 from smigc.stack import stack_array
 
@@ -299,7 +300,7 @@ def filter_matrices(params, chain, airspeed_fps, altitude_ft, A, B, c_lin, c_ang
     return _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _sigma_length(params, altitude_ft, sl):
     """σ_u, σ_v, σ_w (ft/s) and L_u, L_v, L_w (ft) into ``sl``: the explicit ones, or
     MIL-HDBK-1797's at the altitude."""
@@ -377,7 +378,7 @@ _START_DRAWS = N_CHAINS * MAX_ORDER + 1
 numba's reference counting, so nothing in it allocates."""
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _zeroed(a):
     """``a`` filled with zeros (returns it, for stack arrays)."""
     for i in range(a.shape[0]):
@@ -409,7 +410,7 @@ def refresh(params, state, altitude_ft):
     state[S_REFRESHES] += 1.0
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _load_chain(state, base, n, Phi, Q):
     """A chain's stored Φ and its step-noise covariance Q_d = G Gᵀ (from the stored Cholesky
     factor G) into the leading n×n blocks of ``Phi`` and ``Q``."""
@@ -455,7 +456,7 @@ def _stationary_start(params, state):
         j0 += n
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _draws(seed, k, channel0, state, out):
     """All of field sample ``k``'s standard normal draws, state by state across the chains.
 
@@ -472,7 +473,7 @@ def _draws(seed, k, channel0, state, out):
     return total
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _refresh_needed(params, state, altitude_ft):
     """Whether σ or L moved by the tolerance since the coefficients were computed.
 
@@ -507,7 +508,7 @@ def _sigma_length_moved(params, state, altitude_ft):
     return False
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _turbulence(params, state, altitude_ft, distance_ft, out):
     """Advance the frozen field to the last sample at or behind ``distance_ft``, then write it.
 
@@ -547,7 +548,7 @@ def _turbulence(params, state, altitude_ft, distance_ft, out):
     out[OUT_GUST_R_RPS] = state[S_FIELD + 5]
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _field(state):
     """The turbulence of the filter states into ``state[S_FIELD:S_FIELD + 6]``: each chain's
     output rows (4-wide, zero-padded) times its state."""
@@ -579,7 +580,7 @@ def _field(state):
             state[S_FIELD + 3] = lin
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _advance(seed, j, state):
     """Every chain's filter state from field sample j - 1 to sample j: x ← Φ x + G e_j, the
     draws e_j those of sample j (:func:`_draws` at channel 0, into the state's scratch)."""
@@ -644,7 +645,7 @@ def air_step(air_params, air_state, k, t_s, altitude_ft, airspeed_fps, distance_
     _air_step(air_params, air_state, t_s, altitude_ft, distance_ft, out)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _air_step(air_params, air_state, t_s, altitude_ft, distance_ft, out):
     """:func:`air_step`'s body, inlined into it and into :func:`air_block` (the engine's block
     is then one call, not a call of a call: ~7 ns a block call)."""

@@ -96,6 +96,7 @@ from smigc.engine.observe import all_finite, delayed_observation, observe_engage
 from smigc.engine.rk4 import rk4_advance, target_speeds
 from smigc.f16 import kernels
 from smigc.f16.actuators import clip
+from smigc.f16.numerics import INLINE
 from smigc.laws.interface import DIAG_SIZE, LAW_FUNCTION, TABLES_TYPE
 from smigc.laws.observation import OBS, OBS_SIZE
 from smigc.laws.range_keeper import range_keeper_throttle
@@ -171,7 +172,7 @@ def state_status(S, P):
     return STATUS_RUNNING
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def law_status(law, seen, LP, LS, T, cmd, diag, M):
     """Call the law's step; the run's status after it: RUNNING, NON_FINITE for a NaN command, a
     stop code a law may return (``st.LAW_RETURNABLE``, or its own from ``st.LAW_CUSTOM`` up), or
@@ -261,7 +262,7 @@ def run_rows(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, rows, hist):
     W = np.empty(SCRATCH_SIZE)
     for j in rows:
         n_steps = int(P[j, P_N_STEPS])
-        fly(law, air_fn, S[j], C[j], P[j], T, LP[j], LS[j], AP[j], AS[j], M[j], 0, n_steps + 1, hist[j], W)
+        fly(law, air_fn, S[j], C[j], P[j], T, LP[j], LS[j], AP[j], AS[j], M[j], np.int64(0), n_steps + 1, hist[j], W)
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)
@@ -306,7 +307,7 @@ def fly(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k0, k1, hist, W):
     return STATUS_RUNNING
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def start_scratch(W, P):
     """Start a flight's scratch ``W``: the disturbance zero (still air until the block first
     runs), what the step reads of ``P`` that never changes (at W_CONST) and no target heading
@@ -316,7 +317,7 @@ def start_scratch(W, P):
     scratch_constants(W, P)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def scratch_constants(W, P):
     """The part of :func:`start_scratch` that reads ``P`` (W_CONST), and no target heading or
     remembered (W_MEMO)."""
@@ -327,7 +328,7 @@ def scratch_constants(W, P):
     W[W_MEMO] = math.nan
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, law_now, trig):
     """Everything of step ``k`` before the integration, for one engagement: the stop checks,
     the disturbance block (when ``air_now``), the observation, the law and range keeper

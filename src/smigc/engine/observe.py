@@ -27,13 +27,14 @@ from smigc.engine.layout import (
     STATUS_RUNNING,
 )
 from smigc.f16 import kernels
+from smigc.f16.numerics import INLINE
 from smigc.laws.context import observe_from_plant, observe_plant, observe_state, write_derivative
 from smigc.laws.observation import OBS, OBS_SIZE
 
 _CACHE = True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def closest_approach(S, xd, truth, dt):
     """Smallest chaser-target distance (ft) over the coming step, both flying straight.
 
@@ -56,7 +57,7 @@ def closest_approach(S, xd, truth, dt):
     return math.sqrt(dn * dn + de * de + du * du)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def observe_engagement(
     S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0, memo
 ):
@@ -107,7 +108,7 @@ def observe_engagement(
     return STATUS_RUNNING
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def all_finite(a):
     """True when every element of ``a`` is finite (one pass, no early exit: it vectorises)."""
     ok = True

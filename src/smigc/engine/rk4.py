@@ -28,11 +28,12 @@ from smigc.engine.layout import (
 from smigc.engine.targets import target_derivative
 from smigc.f16 import kernels
 from smigc.f16.actuators import BANDWIDTH_RPS, actuator_rate, clip
+from smigc.f16.numerics import INLINE
 
 _CACHE = True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def plant_xdot(S, throttle, P, T, xd, air, trig):
     """The derivative of the aircraft actually flown (the model perturbed by P's scales) in
     the disturbance ``air``, given the state's sines, cosines and density factor ``trig``
@@ -57,7 +58,7 @@ def plant_xdot(S, throttle, P, T, xd, air, trig):
     return r
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def add_wind(xd, air):
     """Position rates relative to the ground: the air-relative ones plus the steady wind (NED)."""
     xd[9] += air[0]
@@ -65,7 +66,7 @@ def add_wind(xd, air):
     xd[11] -= air[2]
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def surface_rates(S, cmd_surf, actuators, dS):
     """The actuator lags (zero when the surfaces follow their commands)."""
     for i in range(3):
@@ -96,13 +97,13 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     rk4_advance(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, kernels.state_trig(S), memo)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def target_speeds(P):
     """The target's horizontal and vertical speeds V cos(gamma), V sin(gamma) (ft/s)."""
     return P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA]), P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA])
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def rk4_advance(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig0, memo):
     """:func:`rk4_step` given the target's horizontal and vertical speeds ``vh``, ``vv`` (ft/s),
     the sines and cosines of the state's angles ``trig0`` (``kernels.state_trig(S)``; the
@@ -145,7 +146,7 @@ def rk4_advance(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig
     rk4_finish(S, dt, work, actuators)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def rk4_finish(S, dt, work, actuators):
     """RK4's weighted sum of the four stages ``work[0..3]`` into ``S``, the surfaces held inside
     their limits."""
@@ -156,13 +157,13 @@ def rk4_finish(S, dt, work, actuators):
         clip_surfaces(S)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def rk4_increment(dt, k1, k2, k3, k4):
     """RK4's weighted sum of one element's four stage derivatives over the step ``dt``."""
     return dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def clip_surfaces(S):
     """The surface positions held inside their limits (after a step with the actuators on)."""
     for i in range(3):

@@ -11,12 +11,14 @@ import math
 
 from numba import njit
 
+from smigc.f16.numerics import INLINE
+
 MANEUVER_KINDS = ("straight", "turn", "weave")
 
 _CACHE = True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def target_turn_rate(kind, turn_rate, start_s, period_s, t, active):
     """Target heading rate (rad/s) at time ``t`` s; ``kind`` indexes ``MANEUVER_KINDS``.
 
@@ -30,7 +32,7 @@ def target_turn_rate(kind, turn_rate, start_s, period_s, t, active):
     return turn_rate * math.sin(2.0 * math.pi * (t - start_s) / period_s)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def target_derivative(
     cos_heading, sin_heading, speed_horizontal, speed_vertical, kind, turn_rate, start_s, period_s, t, active, out
 ):

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from smigc.f16.numerics import INLINE
+
 BANDWIDTH_RPS = 20.2
 RATE_LIMIT_DPS = np.array([60.0, 80.0, 120.0])
 POSITION_LIMIT_DEG = np.array([25.0, 21.5, 30.0])
@@ -22,7 +24,7 @@ SURFACES = ("elevator", "aileron", "rudder")
 _CACHE = True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def clip(value, lo, hi):
     """``value`` held inside [lo, hi]."""
     if value < lo:
@@ -32,7 +34,7 @@ def clip(value, lo, hi):
     return value
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def actuator_rate(delta, cmd, bandwidth, rate_limit, position_limit):
     """d(delta)/dt in deg/s of one surface at ``delta`` deg chasing command ``cmd`` deg.
 

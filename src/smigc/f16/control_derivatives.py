@@ -26,7 +26,7 @@ from smigc.f16.kernels import (
     interp2,
     table_cell,
 )
-from smigc.f16.numerics import FASTMATH, sincos
+from smigc.f16.numerics import FASTMATH, INLINE, sincos
 from smigc.f16.tables import (
     ALPHA0_DEG,
     BETA0_DEG,
@@ -51,7 +51,7 @@ _CACHE = True
 _FASTMATH = FASTMATH
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def wind_axis_forces(qbar, thrust, cx, cy, cz, ca, sa, cb, sb, mass_slug):
     """Lift, drag and side force (lbf) from the body-axis coefficients, and the load factor (g).
 
@@ -66,7 +66,7 @@ def wind_axis_forces(qbar, thrust, cx, cy, cz, ca, sa, cb, sb, mass_slug):
     return lift, drag, side, load
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def moment_control_jacobian(x, el, xcg, T, B, off):
     """Jacobian of (p, q, r)-dot (rad/s^2) w.r.t. (aileron, elevator, rudder) in deg.
 
@@ -78,7 +78,7 @@ def moment_control_jacobian(x, el, xcg, T, B, off):
     moment_control_jacobian_qbar(x, el, xcg, T, B, off, air_data(x[0], x[11])[1])
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def moment_control_jacobian_qbar(x, el, xcg, T, B, off, qbar):
     """:func:`moment_control_jacobian` at the dynamic pressure ``qbar`` (lbf/ft^2) the caller
     already has for this state."""
@@ -94,7 +94,7 @@ def moment_control_jacobian_qbar(x, el, xcg, T, B, off, qbar):
     B[off + 8] = b8
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def moment_control_jacobian_values(alpha, beta, el, xcg, T, qbar):
     """The five entries of B_f that are not zero by structure (row-major 0, 2, 4, 6, 8:
     dpdot/daileron, dpdot/drudder, dqdot/delevator, drdot/daileron, drdot/drudder) at angles
@@ -125,7 +125,7 @@ def moment_control_jacobian_values(alpha, beta, el, xcg, T, qbar):
     )
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def lift_coefficient(vt, alpha, beta, q, el, T):
     """Lift coefficient C_L = -CZ cos(alpha) + CX sin(alpha) (method.md), q-damping included.
 
@@ -136,7 +136,7 @@ def lift_coefficient(vt, alpha, beta, q, el, T):
     return lift_coefficient_trig(vt, alpha, beta, q, el, T, ca, sa)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def lift_coefficient_trig(vt, alpha, beta, q, el, T, ca, sa):
     """:func:`lift_coefficient` given ``ca``, ``sa`` = cos(alpha), sin(alpha)."""
     a = alpha * RTOD
@@ -159,14 +159,14 @@ _COS_STEP = math.cos(SLOPE_STEP_RAD)
 _SIN_STEP = math.sin(SLOPE_STEP_RAD)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def lift_curve_slope(vt, alpha, beta, q, el, T):
     """dC_L/dalpha per rad by a central difference (0.01 deg steps) on the tables."""
     sa, ca = sincos(alpha)
     return lift_curve_slope_trig(vt, alpha, beta, q, el, T, ca, sa)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def lift_curve_slope_trig(vt, alpha, beta, q, el, T, ca, sa):
     """:func:`lift_curve_slope` given ``ca``, ``sa`` = cos(alpha), sin(alpha): the cosines and
     sines at alpha +- h by the angle-addition formulas (no further trigonometry)."""

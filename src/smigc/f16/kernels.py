@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from smigc.f16.numerics import FASTMATH, SMALL_ANGLE_RAD, angle_change, atan2, shifted_trig, sincos  # noqa: F401
+from smigc.f16.numerics import FASTMATH, INLINE, SMALL_ANGLE_RAD, angle_change, atan2, shifted_trig, sincos  # noqa: F401
 from smigc.f16.tables import (
     ABSBETA0_DEG,
     ALPHA0_DEG,
@@ -73,7 +73,7 @@ _CACHE = True
 _FASTMATH = FASTMATH  # the one recipe (smigc.f16.numerics)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def table_cell(x, x0, dx, n):
     """Cell index (clamped to the edge cells) and unclamped fraction (data README 5).
 
@@ -89,13 +89,13 @@ def table_cell(x, x0, dx, n):
     return k, s - k
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def interp1(T, off, ncols, col, k, t):
     """Linear interpolation/extrapolation in column ``col`` of a row-major table."""
     return (1.0 - t) * T[off + k * ncols + col] + t * T[off + (k + 1) * ncols + col]
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def interp2(T, off, ncols, k, t, j, u):
     """Bilinear interpolation/extrapolation of a row-major table at cell (k, j)."""
     i0 = off + k * ncols + j
@@ -103,19 +103,19 @@ def interp2(T, off, ncols, k, t, j, u):
     return (1.0 - t) * (1.0 - u) * T[i0] + t * (1.0 - u) * T[i1] + (1.0 - t) * u * T[i0 + 1] + t * u * T[i1 + 1]
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def air_data(vt, alt):
     """Mach number and dynamic pressure (lbf/ft^2) at speed ``vt`` ft/s, altitude ``alt`` ft."""
     return air_data_density(vt, alt, density_factor(alt))
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def density_factor(alt):
     """rho / rho_0 = tfac**4.14 at altitude ``alt`` ft (tfac = 1 - 0.703e-5 alt)."""
     return (1.0 - 0.703e-5 * alt) ** 4.14
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def air_data_density(vt, alt, sigma):
     """:func:`air_data` given the density factor ``sigma`` = :func:`density_factor` (alt)."""
     tfac = 1.0 - 0.703e-5 * alt
@@ -126,7 +126,7 @@ def air_data_density(vt, alt, sigma):
     return mach, qbar
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def shifted_density_factor(sigma0, alt0, alt):
     """:func:`density_factor` at ``alt`` from its value ``sigma0`` at ``alt0``: (tfac/tfac0)**4.14
     = (1 + e)**4.14 by its binomial series through e^5 (|e| <= 1e-3, a climb of ~140 ft: the
@@ -137,7 +137,7 @@ def shifted_density_factor(sigma0, alt0, alt):
     return sigma
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def shifted_density_series(sigma0, alt0, alt):
     """(:func:`shifted_density_factor` by its series, whether the series is out of its range):
     branch-free."""
@@ -151,7 +151,7 @@ def shifted_density_series(sigma0, alt0, alt):
     return sigma0 * (1.0 + e * (p + e * (c2 + e * (c3 + e * (c4 + e * c5))))), abs(e) > 1e-3
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def throttle_gearing(throttle):
     """Commanded power in percent from throttle 0..1 (data README section 4)."""
     if throttle <= 0.77:
@@ -159,7 +159,7 @@ def throttle_gearing(throttle):
     return 217.38 * throttle - 117.38
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def _rtau(dp):
     if dp <= 25.0:
         return 1.0
@@ -168,7 +168,7 @@ def _rtau(dp):
     return 1.9 - 0.036 * dp
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def power_dot(power, power_cmd):
     """Engine power-lag derivative, %/s, from actual and commanded power in percent."""
     if power_cmd >= 50.0:
@@ -186,7 +186,7 @@ def power_dot(power, power_cmd):
     return rate * (target - power)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def thrust_levels(alt, mach, T):
     """Idle, military and maximum thrust (lbf) at altitude ``alt`` ft and ``mach``."""
     h = alt if alt >= 0.0 else 0.01
@@ -198,7 +198,7 @@ def thrust_levels(alt, mach, T):
     return t_idle, t_mil, t_max
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def thrust(power, alt, mach, T):
     """Engine thrust in lbf along body +x at ``power`` percent (data README section 4)."""
     t_idle, t_mil, t_max = thrust_levels(alt, mach, T)
@@ -207,7 +207,7 @@ def thrust(power, alt, mach, T):
     return t_mil + (t_max - t_mil) * (power - 50.0) * 0.02
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
     """Total body-axis force and moment coefficients (data README section 6).
 
@@ -217,7 +217,7 @@ def aero_coefficients(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T):
     return aero_coefficients_scaled(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, 1.0, 1.0)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def aero_coefficients_scaled(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, aero_scale, control_scale):
     """:func:`aero_coefficients` of a perturbed aircraft (model-error studies).
 
@@ -229,7 +229,7 @@ def aero_coefficients_scaled(vt, alpha, beta, p, q, r, el, ail, rdr, xcg, T, aer
     return aero_totals(looked_up, vt, p, q, r, xcg, aero_scale, control_scale)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def aero_tables(alpha, beta, el, ail, rdr, T):
     """Every table look-up of the coefficients (data README section 6), before any scaling.
 
@@ -276,7 +276,7 @@ def aero_tables(alpha, beta, el, ail, rdr, T):
     )
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def aero_totals(looked_up, vt, p, q, r, xcg, aero_scale, control_scale):
     """The six total coefficients (CX, CY, CZ, Cl, Cm, Cn) from :func:`aero_tables`' values:
     the control terms times ``control_scale``, the damping and c.g. terms, all times
@@ -307,7 +307,7 @@ def aero_totals(looked_up, vt, p, q, r, xcg, aero_scale, control_scale):
     return cxt, cyt, czt, clt, cmt, cnt
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale, air=None):
     """The state derivative into ``xd`` (13): the one implementation of the model.
 
@@ -335,7 +335,7 @@ def xdot_scaled(x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale
     return plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def xdot_scaled_trig(
     x, throttle, el, ail, rdr, xcg, T, xd, aero_scale, control_scale, mass_scale, inertia_scale, air, trig
 ):
@@ -354,7 +354,7 @@ def state_trig(x):
     return state_trig_angles(x[1], x[2], x[3], x[4], x[5], density_factor(x[11]))
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def state_trig_angles(alpha, beta, phi, theta, psi, sigma):
     """:func:`state_trig` from the state's five angles and its density factor ``sigma``."""
     sb, cb = sincos(beta)
@@ -379,7 +379,7 @@ def stage_trig(x0, trig0, x):
     return (cb, sb, ca, sa, sth, cth, sph, cph, spsi, cpsi, shifted_density_factor(sigma0, x0[11], x[11]))
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
     """The part of :func:`xdot_scaled` that no model-error scale changes: the air data, the
     engine and every table look-up (:func:`aero_tables`), given the state's sines, cosines
@@ -421,7 +421,7 @@ def plant_terms_trig(x, throttle, el, ail, rdr, T, air, trig):
     )
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, inertia_scale):
     """The state derivative into ``xd`` from :func:`plant_terms_trig` for an aircraft with the
     given scales (see :func:`xdot_scaled`, which returns the same tuple)."""
@@ -431,7 +431,7 @@ def plant_dynamics(x, terms, xcg, xd, aero_scale, control_scale, mass_scale, ine
     return aux
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def plant_derivative(x, terms, xcg, aero_scale, control_scale, mass_scale, inertia_scale):
     """:func:`plant_dynamics` returning the derivative as a 13-tuple instead of writing it:
     (derivative, the 14 values :func:`xdot_scaled` returns). ``x`` may be an array or a
@@ -498,7 +498,7 @@ AIR_SIZE = 12
 gust's changes of V, alpha and beta."""
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def gust_angles(x, air):
     """Fill ``air[9:12]`` with the changes of V (ft/s), alpha, beta (rad) that the linear gust
     ``air[3:6]`` (ft/s, body axes) makes at state ``x``: exact at ``x`` (u - u_g, v - v_g,
@@ -508,7 +508,7 @@ def gust_angles(x, air):
     gust_angles_trig(x, air, cb, sb, ca, sa)
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def gust_angles_trig(x, air, cb, sb, ca, sa):
     """:func:`gust_angles` given cos beta, sin beta, cos alpha, sin alpha of ``x`` (the engine
     has them from :func:`state_trig`).

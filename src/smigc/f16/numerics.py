@@ -22,6 +22,18 @@ _CACHE = True
 FASTMATH = {"nsz"}
 _FASTMATH = FASTMATH
 
+INLINE = {"forceinline": True, "_nrt": False}
+"""The compile recipe of a kernel the step calls (``@njit(cache=True, **INLINE)``): compiled and
+typed on its own, then inlined by LLVM into its caller (``forceinline``), and without numba's
+reference counting, like the loop (``_nrt=False``: the views it takes of its arguments cost no
+atomic increments, since every array it touches outlives the call; it cannot allocate).
+
+0.7.0 inlined these kernels in numba's own IR (``inline="always"``), which copies the callee's
+IR, and its whole variable scope once per block, at every call site of every level: 89 s of the
+loop's 91-s cold compile. Inlined by LLVM the loop compiles in about 19 s, runs 5-8 % faster and
+gives the same bits (docs/throughput.md). A kernel that returns a view of an argument still
+needs numba's inlining (numba cannot return such a view from a call)."""
+
 _INV_PIO2 = 6.36619772367581382433e-01
 _PIO2_1 = 1.57079632673412561417e00
 _PIO2_2 = 6.07710050630396597660e-11
@@ -36,7 +48,7 @@ _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.1359
 error below 2^-58 of the result."""
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def sincos(x):
     """(sin x, cos x) in plain arithmetic: within 1 ulp (libm's are within 0.5; 3 % of the
     results differ from glibc's, by one ulp), for |x| up to 2^19 pi/2 (8e5 rad).
@@ -105,7 +117,7 @@ _ATAN_VERTICAL = 2.0**60
 FreeBSD's; Sun's fdlibm of 1993 gives the double above pi/2 there when x < 0)."""
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def atan2(y, x):
     """atan2(y, x) in (-pi, pi] in plain arithmetic, for finite arguments: fdlibm's atan2
     (Sun Microsystems 1993) with its branches as selects, within 1 ulp of libm's.
@@ -149,7 +161,7 @@ _INV_FACT12 = 1.0 / 479001600.0
 division without "arcp", see ``_FASTMATH``)."""
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def small_sincos(d):
     """sin d, cos d for |d| <= 1/8 from their Taylor series through d^11 and d^12: the first
     term left out is below 1e-21, far under round-off."""
@@ -164,7 +176,7 @@ def small_sincos(d):
     return sd, cd
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def shifted_trig(s0, c0, a0, a):
     """sin a, cos a from sin a0, cos a0 by the angle-addition formulas, the increment's sine
     and cosine by series (within 2 ulp of libm); libm at ``a`` when |a - a0| > 1/8."""
@@ -174,7 +186,7 @@ def shifted_trig(s0, c0, a0, a):
     return s, c
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def shifted_trig_series(s0, c0, a0, a):
     """(sin a, cos a by :func:`shifted_trig`'s series, whether |a - a0| is beyond its range):
     the branch-free part."""
@@ -187,7 +199,7 @@ SMALL_TAN = 0.0625
 """Largest |tan| of a gust's angle change that :func:`_small_atan` takes by its series."""
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def _small_atan(t):
     """atan t for |t| <= 1/16 from its Taylor series through t^15: the first term left out,
     t^17 / 17, is below 2e-19 |t| (under half an ulp)."""
@@ -203,7 +215,7 @@ def _small_atan(t):
     )
 
 
-@njit(cache=_CACHE, fastmath=_FASTMATH, inline="always")
+@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def angle_change(y, x):
     """atan2(y, x) for the small angle between two directions (x > 0 when it is small): the
     series for |y| <= x / 16, libm beyond."""

@@ -16,6 +16,7 @@ from numba import njit
 
 from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
+from smigc.f16.numerics import INLINE
 from smigc.frames import to_velocity_axes, wind_axis_angles_trig, wind_axis_rates
 from smigc.laws.helpers import (  # noqa: F401  (re-exported: laws written for 0.5 import them from here)
     SINGULAR_TOL,
@@ -35,7 +36,7 @@ NOMINAL = (1.0, 1.0, 1.0, 1.0)
 _CACHE = True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg, T, xd, obs, scales, air):
     """Fill the observation ``obs`` (except time, step and throttle) for a chaser and target.
 
@@ -80,7 +81,7 @@ def observe_into(x, surfaces, throttle, target, target_speed, target_gamma, xcg,
     )
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def observe_pair_into(
     x,
     surfaces,
@@ -132,7 +133,7 @@ PLANT_SIZE = 10
 first aircraft, (CX, CY, CZ) of the second, the air-relative speed."""
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def observe_plant(x, throttle, surfaces, xcg, T, air, trig, scales, scales2, pair):
     """The plant evaluation of an observation: the derivative (13-tuple) of the aircraft of
     ``scales`` at ``x``, the one of ``scales2`` when ``pair`` (else the first again) and the
@@ -151,7 +152,7 @@ STATE_SIZE = 21
 """Length of :func:`observe_state`'s result."""
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def observe_state(x, d, d2, elevator, xcg, T, trig, plant, pair):
     """The part of an observation that depends on the chaser alone, after its plant
     evaluation (:func:`observe_plant`'s ``d``, ``d2`` and ``plant``): the wind-axis angles,
@@ -176,14 +177,14 @@ def observe_state(x, d, d2, elevator, xcg, T, trig, plant, pair):
     )  # fmt: skip
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def write_derivative(xd, d):
     """The 13-tuple ``d`` into the array ``xd``."""
     xd[0], xd[1], xd[2], xd[3], xd[4], xd[5], xd[6] = d[0], d[1], d[2], d[3], d[4], d[5], d[6]
     xd[7], xd[8], xd[9], xd[10], xd[11], xd[12] = d[7], d[8], d[9], d[10], d[11], d[12]
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def observe_from_plant(
     x, surfaces, target, target_vh, target_vv, cos_heading, sin_heading, xd, obs, scales, air, xd2, obs2, scales2,
     pair, trig, plant, ws,
@@ -262,7 +263,7 @@ def observe_from_plant(
         _scaled_part(obs2, x, xd2, ws[12], ws[13], ws[14], qbar, thrust, cx2, cy2, cz2, ca, sa, cb, sb, scales2[2])
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def _scaled_part(obs, x, xd, gdot, ldot_cg, mudot, qbar, thrust, cx, cy, cz, ca, sa, cb, sb, mass_scale):
     """The observation's fields that depend on the aircraft's scales (the derivative and the forces)."""
     lift, drag, side, load = derivatives.wind_axis_forces(

@@ -19,6 +19,7 @@ import math
 
 from numba import njit
 
+from smigc.f16.numerics import INLINE
 from smigc.laws.observation import BF
 from smigc.stack import stack_buffer  # noqa: F401  (the law interface's name for it)
 
@@ -28,13 +29,13 @@ SINGULAR_TOL = 1e-9
 _CACHE = True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def stability_to_rates(alpha, beta, Bs):
     """B_s of eq. (19): (alpha, beta, mu)-dot = B_s (p, q, r) + d_s."""
     stability_to_rates_trig(math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta), Bs)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def stability_to_rates_trig(ca, sa, cb, sb, Bs):
     """:func:`stability_to_rates` from the cosines and sines of alpha and beta."""
     tb = sb / cb
@@ -49,7 +50,7 @@ def stability_to_rates_trig(ca, sa, cb, sb, Bs):
     Bs[2, 2] = sa / cb
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def solve3(M, rhs, out):
     """Solve the 3x3 system M out = rhs by Cramer's rule; False when M is singular.
 
@@ -82,7 +83,7 @@ def solve3(M, rhs, out):
     return True
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def matmul3(A, B, out):
     """out = A @ B for 3x3 arrays (no temporaries)."""
     for i in range(3):
@@ -90,7 +91,7 @@ def matmul3(A, B, out):
             out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def wrap_angle(a):
     """Angle ``a`` (rad) wrapped to (-pi, pi]: ``a`` itself when it is in that range (no
     trigonometry: exact, where atan2(sin a, cos a) is within an ulp or two), otherwise less
@@ -105,7 +106,7 @@ def wrap_angle(a):
     return w
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def control_jacobian(obs, out):
     """Copy B_f out of the observation into a (3, 3) array."""
     for i in range(3):

@@ -14,6 +14,7 @@ from numba import njit
 
 from smigc import units
 from smigc.f16 import kernels
+from smigc.f16.numerics import INLINE
 from smigc.laws.observation import OBS
 
 _CACHE = True
@@ -66,7 +67,7 @@ def throttle_for_thrust(thrust_req, alt, mach, T):
     return min(max(throttle, 0.0), 1.0)
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def range_keeper_throttle(obs, rd, k_r, k_v, a_d, dv_min, dv_max, T):
     """Throttle command from the range error (method.md, range keeping); model units.
 

@@ -34,6 +34,7 @@ from pydantic import Field
 from smigc import status as st
 from smigc.f16 import control_derivatives as derivatives
 from smigc.f16 import kernels
+from smigc.f16.numerics import INLINE
 from smigc.laws.helpers import solve3, stack_buffer
 from smigc.laws.interface import Law, LawParams
 from smigc.laws.observation import OBS
@@ -106,7 +107,7 @@ class SMIGCEPParams(LawParams):
     )
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def turn_rate_scale(V, wu, wr, g_cos_gamma, a_max):
     """Largest t in [0, 1] with |V t w + g cos(gamma) e_up| <= a_max (w = (wu, wr), the direction kept).
 
