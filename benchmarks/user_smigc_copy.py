@@ -15,6 +15,7 @@ import math
 from numba import carray, njit
 
 from smigc import status as st
+from smigc.f16.numerics import INLINE
 from smigc.laws.helpers import control_jacobian, matmul3, solve3, stability_to_rates_trig, stack_buffer
 from smigc.laws.interface import Law
 from smigc.laws.observation import OBS
@@ -97,7 +98,7 @@ def equivalent_control(obs, full_jacobian, gdot, Gs, scratch, rhs):
         rhs[i] = -(GB[i, 0] * df0 + GB[i, 1] * df1 + GB[i, 2] * df2 + gdot[i])
 
 
-@njit(cache=_CACHE, inline="always")
+@njit(cache=_CACHE, **INLINE)
 def sliding_and_inversion(obs, omega_n, zeta, floor, full_jacobian, state, scratch):
     """What SMIGC and its variants share before the reaching term: sigma (eq. 17) into
     ``scratch[5, 0]``, g_s-dot into ``scratch[5, 1]``, the known right-hand side of eq. (26)
