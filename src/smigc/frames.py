@@ -47,8 +47,8 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     ca, sa, cb, sb, cf, sf, ct, st
         Cosines and sines of alpha, beta, phi and theta (the model has them already).
 
-    The three angles are :func:`smigc.f16.numerics.atan2`'s (plain arithmetic, within an ulp
-    of libm's).
+    The three angles are libm's ``atan2`` (0.5 to 0.7.0 took them from a plain-arithmetic
+    atan2 written for the lane engine; docs/throughput.md section 3).
     """
     v_n = xd[9]
     v_e = xd[10]
@@ -57,8 +57,8 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     v = math.sqrt(v_h * v_h + v_up * v_up)
     sg = v_up / v
     cg = v_h / v
-    gamma = kernels.atan2(v_up, v_h)
-    lam = kernels.atan2(v_e, v_n)
+    gamma = math.atan2(v_up, v_h)
+    lam = math.atan2(v_e, v_n)
     if v_h > 0.0:
         cl = v_n / v_h
         sl = v_e / v_h
@@ -73,7 +73,7 @@ def wind_axis_angles_trig(x, xd, ca, sa, cb, sb, cf, sf, ct, st):
     b33 = cf * ct
     w23 = -ca * sb * b13 + cb * b23 - sa * sb * b33
     w33 = -sa * b13 + ca * b33
-    mu = kernels.atan2(w23, w33)
+    mu = math.atan2(w23, w33)
     hyp = math.sqrt(w23 * w23 + w33 * w33)
     cm = w33 / hyp
     sm = w23 / hyp

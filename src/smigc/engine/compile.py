@@ -93,7 +93,7 @@ def ensure_compiled(law: Law, *, notify: bool = True, batch: bool = False) -> No
             import warnings
 
             text = (
-                "smigc is compiling its engagement loop (first run on this machine, a few minutes on 2 cores); "
+                "smigc is compiling its engagement loop (first run on this machine, about half a minute on 2 cores); "
                 "numba caches it, so later runs start in about a second"
             )
             logging.getLogger("smigc").warning(text)

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from smigc.f16.numerics import FASTMATH, INLINE, SMALL_ANGLE_RAD, angle_change, atan2, shifted_trig, sincos  # noqa: F401
+from smigc.f16.numerics import FASTMATH, INLINE, SMALL_ANGLE_RAD, angle_change, shifted_trig, sincos  # noqa: F401
 from smigc.f16.tables import (
     ABSBETA0_DEG,
     ALPHA0_DEG,
@@ -350,7 +350,7 @@ def state_trig(x):
     """The state's transcendental functions the plant needs: (cos beta, sin beta, cos alpha,
     sin alpha, sin theta, cos theta, sin phi, cos phi, sin psi, cos psi, and the density factor
     rho/rho_0 at its altitude, :func:`density_factor`). The sines and cosines are
-    :func:`sincos`'s (:func:`state_trig_angles`)."""
+    libm's (:func:`sincos`, :func:`state_trig_angles`)."""
     return state_trig_angles(x[1], x[2], x[3], x[4], x[5], density_factor(x[11]))
 
 

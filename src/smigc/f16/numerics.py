@@ -1,5 +1,5 @@
-"""Hand-written numerics of the engine: sines and cosines, atan2, and short series for the small
-angle changes within an RK4 step, in plain arithmetic (docs/throughput.md says what each buys).
+"""Hand-written numerics of the engine: short series for the small angle changes within an RK4
+step, in plain arithmetic (docs/throughput.md says what each buys).
 
 Compile recipe: :data:`FASTMATH` is the only fast-math flag any kernel takes.
 """
@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 _CACHE = True
@@ -34,123 +33,16 @@ loop's 91-s cold compile. Inlined by LLVM the loop compiles in about 19 s, runs 
 gives the same bits (docs/throughput.md). A kernel that returns a view of an argument still
 needs numba's inlining (numba cannot return such a view from a call)."""
 
-_INV_PIO2 = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e00
-_PIO2_2 = 6.07710050630396597660e-11
-_PIO2_2T = 2.02226624879595063154e-21
-"""2/pi, and pi/2 in 33-bit parts (pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T to 118 bits) for
-:func:`sincos`'s reduction: n times a part is exact for |n| < 2^20."""
-_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
-_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
-_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
-_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
-"""The minimax polynomials of sin and cos on [-pi/4, pi/4] (fdlibm, Sun Microsystems 1993),
-error below 2^-58 of the result."""
-
 
 @njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
 def sincos(x):
-    """(sin x, cos x) in plain arithmetic: within 1 ulp (libm's are within 0.5; 3 % of the
-    results differ from glibc's, by one ulp), for |x| up to 2^19 pi/2 (8e5 rad).
+    """(sin x, cos x), libm's: one name, so that every part of the step (the observation, the
+    plant, the laws' inversions) takes a state's sines and cosines from the same function.
 
-    Written without a call or a branch (the quadrant is a select), for the lane-block engine
-    of 0.5, which vectorised it (docs/throughput.md). The reduction is Cody
-    and Waite's, x = n pi/2 + y with y in two doubles (y0 + y1) from a 118-bit pi/2, then
-    fdlibm's kernels on |y| <= pi/4 and the quadrant n mod 4 picks and signs them.
-    """
-    fn = np.floor(x * _INV_PIO2 + 0.5)
-    r = x - fn * _PIO2_1
-    t = r
-    w2 = fn * _PIO2_2
-    r = t - w2
-    w = fn * _PIO2_2T - ((t - r) - w2)
-    y0 = r - w
-    y1 = (r - y0) - w
-    z = y0 * y0
-    zz = z * z
-    rs = _S2 + z * (_S3 + z * _S4) + z * zz * (_S5 + z * _S6)
-    v = z * y0
-    ks = y0 - ((z * (0.5 * y1 - v * rs) - y1) - v * _S1)
-    rc = z * (_C1 + z * (_C2 + z * _C3)) + zz * zz * (_C4 + z * (_C5 + z * _C6))
-    hz = 0.5 * z
-    one_hz = 1.0 - hz
-    kc = one_hz + (((1.0 - one_hz) - hz) + (z * rc - y0 * y1))
-    q = np.int64(fn) & 3
-    s = kc if q & 1 else ks
-    c = ks if q & 1 else kc
-    s = -s if q & 2 else s
-    c = -c if (q + 1) & 2 else c
-    return s, c
-
-
-_ATAN_HI = (
-    4.63647609000806093515e-01,
-    7.85398163397448278999e-01,
-    9.82793723247329054082e-01,
-    1.57079632679489655800e00,
-)
-_ATAN_LO = (
-    2.26987774529616870924e-17,
-    3.06161699786838301793e-17,
-    1.39033110312309984516e-17,
-    6.12323399573676603587e-17,
-)
-"""atan(0.5), atan(1), atan(1.5), atan(inf) = pi/2, each as a double and the rest (fdlibm)."""
-_AT = (
-    3.33333333333329318027e-01,
-    -1.99999999998764832476e-01,
-    1.42857142725034663711e-01,
-    -1.11111104054623557880e-01,
-    9.09088713343650656196e-02,
-    -7.69187620504482999495e-02,
-    6.66107313738753120669e-02,
-    -5.83357013379057348645e-02,
-    4.97687799461593236017e-02,
-    -3.65315727442169155270e-02,
-    1.62858201153657823623e-02,
-)
-"""fdlibm's minimax polynomial of (atan(x) - x) / x^3 on |x| <= 7/16."""
-_PI_HI = 3.1415926535897931160e00
-_PI_LO = 1.2246467991473531772e-16
-_ATAN_VERTICAL = 2.0**60
-"""|y / x| above which atan2 is pi/2 to the last bit, whatever the sign of x (as glibc's and
-FreeBSD's; Sun's fdlibm of 1993 gives the double above pi/2 there when x < 0)."""
-
-
-@njit(cache=_CACHE, fastmath=_FASTMATH, **INLINE)
-def atan2(y, x):
-    """atan2(y, x) in (-pi, pi] in plain arithmetic, for finite arguments: fdlibm's atan2
-    (Sun Microsystems 1993) with its branches as selects, within 1 ulp of libm's.
-
-    Written, like :func:`sincos`, without a call or a branch (two divisions), for the
-    lane-block engine of 0.5. t = |y / x| is reduced to |t'| <=
-    7/16 around 0, 1/2, 1, 3/2 or infinity (atan t = atan c + atan((t - c) / (1 + c t))), and
-    the polynomial's result goes to the quadrant of (x, y) as fdlibm does, signed zeros
-    included (atan2(+-0, -0) = +-pi, atan2(+-0, +0) = +-0). Not for infinities or NaN (the
-    observation's state is finite).
-    """
-    ax = abs(x)
-    ay = abs(y)
-    t = ay / (ax if ax > 0.0 else 1.0)
-    big = t >= 2.4375
-    mid = t >= 1.1875
-    low = t >= 0.6875
-    small = t < 0.4375
-    num = -1.0 if big else (t - 1.5 if mid else (t - 1.0 if low else (2.0 * t - 1.0 if not small else t)))
-    den = t if big else (1.0 + 1.5 * t if mid else (t + 1.0 if low else (2.0 + t if not small else 1.0)))
-    r = num / den
-    hi = _ATAN_HI[3] if big else (_ATAN_HI[2] if mid else (_ATAN_HI[1] if low else _ATAN_HI[0]))
-    lo = _ATAN_LO[3] if big else (_ATAN_LO[2] if mid else (_ATAN_LO[1] if low else _ATAN_LO[0]))
-    hi = 0.0 if small else hi
-    lo = 0.0 if small else lo
-    z = r * r
-    w = z * z
-    s1 = z * (_AT[0] + w * (_AT[2] + w * (_AT[4] + w * (_AT[6] + w * (_AT[8] + w * _AT[10])))))
-    s2 = w * (_AT[1] + w * (_AT[3] + w * (_AT[5] + w * (_AT[7] + w * _AT[9]))))
-    a = hi - ((r * (s1 + s2) - lo) - r)
-    a = _PI_HI - (a - _PI_LO) if math.copysign(1.0, x) < 0.0 else a
-    a = _ATAN_HI[3] if (ax == 0.0 and ay != 0.0) or t > _ATAN_VERTICAL else a
-    return math.copysign(a, y)
+    0.5 to 0.7.0 computed them in plain arithmetic (fdlibm's kernels, within 1 ulp), and
+    ``atan2`` likewise, for the lane engine of 0.5, which vectorised them. In the one engine
+    they did not pay: libm's are as fast in a paired A/B (docs/throughput.md section 3)."""
+    return math.sin(x), math.cos(x)
 
 
 SMALL_ANGLE_RAD = 0.125
