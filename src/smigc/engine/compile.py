@@ -11,6 +11,8 @@ import time
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from smigc.engine.loop import AIR_SIGNATURE, ROWS_SIGNATURE, RUN_SIGNATURE, run_rows, run_steps, still_air
 
 if TYPE_CHECKING:
@@ -122,6 +124,19 @@ def _in_cache(dispatcher) -> bool:
         return False
 
 
+def packing_kernels() -> None:
+    """Compile (or load) what packing a scenario and starting a flight compile: the chaser's
+    trim, the metrics' start and the still-air block. Inside the timer, so that the first
+    flight after it does not compile them (about 6 s from a cold cache)."""
+    from smigc.engine.accumulate import init_metrics
+    from smigc.engine.layout import M_SIZE
+    from smigc.f16.trim import trim_level
+
+    trim_level(150.0, 3000.0)
+    init_metrics(np.zeros(M_SIZE))
+    air_kernel(False)
+
+
 def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False, batch: bool = False) -> float:
     """Compile or load the loop and the laws' steps; returns the seconds it took.
 
@@ -154,6 +169,7 @@ def compile_with_progress(laws: Iterable, stream=None, *, air: bool = False, bat
             ensure_compiled(law, notify=False, batch=batch)
         if air:
             air_kernel(True)
+        packing_kernels()
     finally:
         done.set()
         if timer is not None:
