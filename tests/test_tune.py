@@ -127,6 +127,27 @@ def test_the_same_seed_gives_the_same_study(study, campaign, tmp_path):
     pd.testing.assert_frame_equal(a, b)
 
 
+def test_the_database_holds_the_study_read_from_memory(study, campaign, tmp_path):
+    """The default study reads from memory and writes through to DIR/study.db
+    (studies.mirror): the same study as one that reads the database at every ask (--storage),
+    and the database, opened by Optuna alone, holds every trial as the study had it."""
+    import optuna
+
+    url = f"sqlite:///{tmp_path / 'direct.db'}"
+    assert tune_cli(campaign, tmp_path / "direct", "--validation-members", VALID, "--storage", url) == 0
+    mirrored = pd.read_parquet(study / "trials.parquet")
+    direct = pd.read_parquet(tmp_path / "direct" / "trials.parquet")
+    pd.testing.assert_frame_equal(mirrored, direct)
+    stored = optuna.load_study(study_name="smigc-tune", storage=f"sqlite:///{study / 'study.db'}").trials
+    assert [t.number for t in stored] == mirrored["number"].tolist()
+    assert [t.state.name for t in stored] == mirrored["state"].tolist()
+    for t, (_, row) in zip(stored, mirrored.iterrows(), strict=True):
+        assert t.value == row["cost"] or (t.value is None and math.isnan(row["cost"]))
+        for name, value in t.params.items():
+            assert value == row[f"param_{name}"]
+        assert set(t.user_attrs) >= {"parts"} or t.state.name != "COMPLETE"
+
+
 def test_resume_continues_with_the_first_trials_unchanged(study, campaign, tmp_path):
     out = tmp_path / "resumed"
     assert tune_cli(campaign, out, "--trials", 6) == 0

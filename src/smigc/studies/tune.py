@@ -389,6 +389,10 @@ def tune(
     with folder_lock(out):
         study_name = "smigc-tune"
         store = open_storage(url)
+        if storage is None:  # this process owns DIR/study.db: read it from memory
+            from smigc.studies.mirror import MirroredStorage
+
+            store = MirroredStorage(store)
         existing = [s.study_name for s in optuna.study.get_all_study_summaries(store, include_best_trial=False)]
         if study_name in existing and not resume:
             raise ValueError(
