@@ -568,8 +568,15 @@ def _value_of(params, name: str) -> float:
 def _finish(
     study, law_spec, law_cls, table, space, base, dispersions, seed, n_validation, cost, setup, out, url
 ) -> dict:
-    """Fly the defaults and the best on the validation members; write trials, best.toml, figures."""
+    """Fly the defaults and the best on the validation members; write trials, best.toml, figures.
+
+    The validation batch flies on a worker thread (the compiled loop releases the GIL) while
+    this thread writes the files and draws the figures, which need only the study."""
+    from concurrent.futures import ThreadPoolExecutor
+
     import optuna
+
+    from smigc.outputs.tune_plots import write_figures
 
     complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     best = min(complete, key=lambda t: (t.value, t.number))
@@ -578,14 +585,16 @@ def _finish(
     default_law = law_with(law_cls, table, default.params)
     validation_cost = default_validation_cost = None
     validation_s = 0.0
-    if n_validation:
-        valid = draw_members(base, dispersions, seed, n_validation, validation=True)
-        if valid:
-            status, metrics, validation_s = fly(valid, [default_law, best_law])
+    valid = draw_members(base, dispersions, seed, n_validation, validation=True) if n_validation else []
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="smigc-validation") as flyer:
+        flight = flyer.submit(fly, valid, [default_law, best_law]) if valid else None
+        frame = trials_frame(study, space)
+        figures = write_figures(study, frame, space, out)
+        if flight is not None:
+            status, metrics, validation_s = flight.result()
             (s0, m0), (s1, m1) = split_by_law(status, metrics, len(valid), 2)
             default_validation_cost = trial_summary(s0, m0, cost)["cost"]
             validation_cost = trial_summary(s1, m1, cost)["cost"]
-    frame = trials_frame(study, space)
     frame.to_parquet(out / TRIALS_FILE, index=False)
     write_scenario_toml(
         out / BEST_FILE,
@@ -615,10 +624,8 @@ def _finish(
         "cost_rule": COST_RULE,
         "setup": {k: v for k, v in setup.to_json().items() if k != "campaign"},
         "_validation_flight_s": validation_s,
+        "figures": figures,
     }
-    from smigc.outputs.tune_plots import write_figures
-
-    summary["figures"] = write_figures(study, frame, space, out)
     return summary
 
 
