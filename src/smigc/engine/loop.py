@@ -260,9 +260,10 @@ def run_rows(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, rows, hist):
     the same scenario flown alone, bit for bit. Releases the GIL, so that threads fly
     disjoint ``rows`` at once; one scratch serves the rows in turn."""
     W = np.empty(SCRATCH_SIZE)
+    k0 = np.int64(0)  # a literal 0 would be typed Literal[int](0): a second compile of fly
     for j in rows:
         n_steps = int(P[j, P_N_STEPS])
-        fly(law, air_fn, S[j], C[j], P[j], T, LP[j], LS[j], AP[j], AS[j], M[j], np.int64(0), n_steps + 1, hist[j], W)
+        fly(law, air_fn, S[j], C[j], P[j], T, LP[j], LS[j], AP[j], AS[j], M[j], k0, n_steps + 1, hist[j], W)
 
 
 @njit(cache=_CACHE, nogil=True, _nrt=False)

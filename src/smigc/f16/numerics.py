@@ -1,7 +1,8 @@
 """Hand-written numerics of the engine: short series for the small angle changes within an RK4
 step, in plain arithmetic (docs/throughput.md says what each buys).
 
-Compile recipe: :data:`FASTMATH` is the only fast-math flag any kernel takes.
+Compile recipes: :data:`FASTMATH` is the only fast-math flag any kernel takes; :data:`INLINE` is
+how a kernel the step calls is compiled and inlined.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ atomic increments, since every array it touches outlives the call; it cannot all
 
 0.7.0 inlined these kernels in numba's own IR (``inline="always"``), which copies the callee's
 IR, and its whole variable scope once per block, at every call site of every level: 89 s of the
-loop's 91-s cold compile. Inlined by LLVM the loop compiles in about 19 s, runs 5-8 % faster and
+loop's 91-s cold compile. Inlined by LLVM the loop compiles in about 18 s, runs 3-10 % faster and
 gives the same bits (docs/throughput.md). A kernel that returns a view of an argument still
 needs numba's inlining (numba cannot return such a view from a call)."""
 
