@@ -57,7 +57,7 @@ def _air_loop(params, state, m, sweep, flown, call):
         if call:
             ak.air_step(params, state, k, k * STEP_S, ALT_FT, v, d, out)
         else:
-            out[0] = v * params[ak.P_ON] + state[0]
+            out[0] = v * params[ak.AIRP.on] + state[0]
         d += v * STEP_S
         for i in range(ak.AIR_OUT_SIZE):
             acc += out[i]
@@ -109,7 +109,9 @@ def air_step_ns(ctx: Context) -> list[Row]:
     for name, t in times.items():
         per = m_plant if name.startswith("plant") else m
         steps = (repeats + 1) * m  # one warm-up call and the repeats, all on the same state
-        note = f"{states[name][ak.S_REFRESHES] * 1000.0 / steps:.2f} refreshes / 1000 calls" if name in states else ""
+        note = (
+            f"{states[name][ak.AIRS.refreshes] * 1000.0 / steps:.2f} refreshes / 1000 calls" if name in states else ""
+        )
         t = timing_of([x / per for x in t.samples], per)
         rows.append(
             timing_row(
@@ -156,7 +158,7 @@ def fly_loop(scenario, air_fn=None, air_state=None, refresh_tolerance=None):
     sim.ensure_compiled(law)
     AP = packed.air_params.copy()
     if refresh_tolerance is not None:
-        AP[ak.P_REFRESH_TOL] = refresh_tolerance
+        AP[ak.AIRP.refresh_tol] = refresh_tolerance
     if air_fn is None:
         air_fn = E.air_kernel(AP.size > 1)
     AS = (packed.air_state if air_state is None else air_state).copy()

@@ -136,7 +136,7 @@ def _snapshots(packed, T):
         S, C, LS, AS = p.state.copy(), p.controller_state.copy(), p.law_state.copy(), p.air_state.copy()
         M = np.zeros(E.M_SIZE)
         E.init_metrics(M)
-        n, dt = int(p.params[E.P_N_STEPS]), p.params[E.P_DT]
+        n, dt = int(p.params[E.PAR.n_steps]), p.params[E.PAR.dt_s]
         for k0 in range(0, n, SNAPSHOT_EVERY):
             k1 = k0 + SNAPSHOT_EVERY
             code = run(step_fn, air_fn, S, C, p.params, T, p.law_params, LS, p.air_params, AS, M, k0, k1, hist0)
@@ -148,14 +148,15 @@ def _snapshots(packed, T):
 
 @njit(cache=False, inline="always")
 def _perturbed(P):
-    return not (P[E.P_AERO_SCALE] == P[E.P_CONTROL_SCALE] == P[E.P_MASS_SCALE] == P[E.P_INERTIA_SCALE] == 1.0)
+    return not (P[E.PAR.aero_scale] == P[E.PAR.control_scale] == P[E.PAR.mass_scale] == P[E.PAR.inertia_scale] == 1.0)
 
 
 @njit(cache=False, inline="always")
 def _plant(S, throttle, P, T, xd, air):
     kernels.xdot_scaled(
-        S[:13], throttle, S[E.S_SURF], S[E.S_SURF + 1], S[E.S_SURF + 2], P[E.P_XCG], T, xd,
-        P[E.P_AERO_SCALE], P[E.P_CONTROL_SCALE], P[E.P_MASS_SCALE], P[E.P_INERTIA_SCALE], air,
+        S[:13], throttle, S[E.ST.surfaces_elevator_deg], S[E.ST.surfaces_aileron_deg], S[E.ST.surfaces_rudder_deg],
+        P[E.PAR.xcg], T, xd, P[E.PAR.aero_scale], P[E.PAR.control_scale], P[E.PAR.mass_scale],
+        P[E.PAR.inertia_scale], air,
     )  # fmt: skip
 
 
@@ -166,7 +167,7 @@ def _xdot_cycle(SS, CC, PP, T, m, XD, air):
     acc = 0.0
     for i in range(m):
         j = i % SS.shape[0]
-        _plant(SS[j], CC[j, E.C_THROTTLE], PP[j], T, XD[j], air)
+        _plant(SS[j], CC[j, E.LOOP.throttle], PP[j], T, XD[j], air)
         acc += XD[j, 0] + XD[j, 7]
     return acc
 
@@ -181,31 +182,41 @@ def _rk4_cycle(SS, CC, PP, T, TT, XD0, m, S, work, air):
         for k in range(E.S_SIZE):
             S[k] = SS[j, k]
         P = PP[j]
-        E.rk4_step(S, SS[j, E.S_SURF : E.S_SURF + 3], CC[j, E.C_THROTTLE], P, T, TT[j], P[E.P_DT], work, XD0[j], air)
+        E.rk4_step(
+            S,
+            SS[j, E.ST.surfaces : E.ST.surfaces + 3],
+            CC[j, E.LOOP.throttle],
+            P,
+            T,
+            TT[j],
+            P[E.PAR.dt_s],
+            work,
+            XD0[j],
+            air,
+        )
         acc += S[0] + S[1]
     return acc
 
 
 @njit(cache=False, _nrt=False)
-def _observe_cycle(SS, CC, PP, T, TT, m, OO, W, air):
+def _observe_cycle(SS, CC, PP, T, TT, m, OO, W):
     """``m`` calls of the engine's observation block (``engine.observe.observe_engagement``: the observation, the
     closest approach, the finiteness check; still air, no sensor noise) on the snapshots, the
-    sines and cosines and the target heading's computed afresh each call; the law's
-    observations are left in ``OO`` (one row per snapshot)."""
-    xd_truth, xd_obs, x_meas = W[0:13], W[13:26], W[26:39]
-    truth, obs, memo = W[39 : 39 + OBS_SIZE], W[39 + OBS_SIZE : 39 + 2 * OBS_SIZE], W[39 + 2 * OBS_SIZE :]
+    sines and cosines and the target heading's computed afresh each call; ``W`` is the loop's
+    scratch (its air slot zero); the law's observations are left in ``OO`` (one row per snapshot)."""
+    truth, obs = W[E.SCR.truth : E.SCR_END.truth], W[E.SCR.obs : E.SCR_END.obs]
     acc = 0.0
     for i in range(m):
         j = i % SS.shape[0]
         S, P = SS[j], PP[j]
         perturbed = _perturbed(P)
         o = obs if perturbed else truth
-        vh, vv = P[E.P_TGT_SPEED] * math.cos(P[E.P_TGT_GAMMA]), P[E.P_TGT_SPEED] * math.sin(P[E.P_TGT_GAMMA])
-        memo[0] = math.nan
+        W[E.SCR.perturbed] = 1.0 if perturbed else 0.0
+        W[E.SCR.target_vh_fps] = P[E.PAR.target_speed_fps] * math.cos(P[E.PAR.target_flight_path_rad])
+        W[E.SCR.target_vv_fps] = P[E.PAR.target_speed_fps] * math.sin(P[E.PAR.target_flight_path_rad])
+        W[E.SCR.memo] = math.nan
         trig = kernels.state_trig(S)
-        code = observe_engagement(
-            S, CC[j], P, T, 0, TT[j], truth, xd_truth, o, xd_obs, x_meas, False, perturbed, air, vh, vv, trig, memo
-        )
+        code = observe_engagement(S, CC[j], P, T, W, o, 0, TT[j], trig)
         acc += truth[OBS.los_error_rad] + o[OBS.bf_q_elevator] + code
         if i < SS.shape[0]:
             for k in range(OBS_SIZE):
@@ -234,7 +245,14 @@ def _make_law_cycle():
                 state[k] = LSS[j, k]
             if call:
                 code = law(OO[j], LPP[j], state, T, cmd, diag)
-                rk = (P[E.P_RD], P[E.P_KR], P[E.P_KV], P[E.P_AD], P[E.P_DVMIN], P[E.P_DVMAX])
+                rk = (
+                    P[E.PAR.range_keeper_desired_range_ft],
+                    P[E.PAR.range_keeper_range_gain_per_s],
+                    P[E.PAR.range_keeper_speed_gain_per_s],
+                    P[E.PAR.range_keeper_braking_decel_fps2],
+                    P[E.PAR.range_keeper_min_delta_speed_fps],
+                    P[E.PAR.range_keeper_max_delta_speed_fps],
+                )
                 th = range_keeper_throttle(OO[j], rk[0], rk[1], rk[2], rk[3], rk[4], rk[5], T)
                 acc += cmd[0] + cmd[1] + cmd[2] + th + code
             else:
@@ -282,18 +300,18 @@ def step_cost(ctx: Context) -> list[Row]:
     XD0, XD = np.zeros((len(SS), 13)), np.zeros((len(SS), 13))
     _xdot_cycle(SS, CC, PP, T, len(SS), XD0, air)
     OO = np.zeros((len(SS), OBS_SIZE))
-    W = np.zeros(39 + 2 * OBS_SIZE + 3)
+    W = np.zeros(E.SCRATCH_SIZE)
     S, work = np.zeros(E.S_SIZE), np.zeros((5, E.S_SIZE))
     state, cmd, diag = np.zeros(LSS.shape[1]), np.zeros(3), np.zeros(E.DIAG_SIZE)
     step_fn, law_cycle = type(law).compiled_step(), _make_law_cycle()
-    _observe_cycle(SS, CC, PP, T, TT, len(SS), OO, W, air)  # fills OO
+    _observe_cycle(SS, CC, PP, T, TT, len(SS), OO, W)  # fills OO
     m = ctx.pick(100_000, 20_000)
     whole = _CompiledFlight(members)
     t = best_of_interleaved(
         {
             "rk4": lambda: _rk4_cycle(SS, CC, PP, T, TT, XD0, m, S, work, air),
             "xdot": lambda: _xdot_cycle(SS, CC, PP, T, m, XD, air),
-            "observe": lambda: _observe_cycle(SS, CC, PP, T, TT, m, OO, W, air),
+            "observe": lambda: _observe_cycle(SS, CC, PP, T, TT, m, OO, W),
             "law": lambda: law_cycle(step_fn, OO, LPP, LSS, T, PP, m, state, cmd, diag, True),
             "copy": lambda: law_cycle(step_fn, OO, LPP, LSS, T, PP, m, state, cmd, diag, False),
         },
@@ -306,7 +324,7 @@ def step_cost(ctx: Context) -> list[Row]:
     step_ns = t["whole"].best * per_step
     rk4_ns, xdot_ns, obs_ns = t["rk4"].best * ns, t["xdot"].best * ns, t["observe"].best * ns
     law_ns = (t["law"].best - t["copy"].best) * ns
-    n_rk4_plant = 3 if PP[0, E.P_ACTUATORS] > 0.5 else 4
+    n_rk4_plant = 3 if PP[0, E.PAR.actuators] > 0.5 else 4
     rk4_plant_ns = n_rk4_plant * xdot_ns
     rk4_rest_ns = rk4_ns - rk4_plant_ns
     rest_ns = step_ns - rk4_ns - obs_ns - law_ns

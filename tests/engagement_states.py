@@ -34,11 +34,11 @@ def states_along(times, controller=None, scenario=None):
     LS = packed.law_state.copy()
     M = np.zeros(E.M_SIZE)
     E.init_metrics(M)
-    dt = P[E.P_DT]
+    dt = P[E.PAR.dt_s]
     out, k = [], 0
     for t in sorted(times):
         kt = round(t / dt)
         assert fly(packed, S, C, LS, M, k, kt) == E.STATUS_RUNNING
         k = kt
-        out.append((S.copy(), C[E.C_THROTTLE], P))
+        out.append((S.copy(), C[E.LOOP.throttle], P))
     return out

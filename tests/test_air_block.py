@@ -74,7 +74,7 @@ def test_turbulence_stream_is_not_the_sensor_stream():
     assert turbulence_seed(0) != 0 and turbulence_seed(0) < 2**52
     assert float(turbulence_seed(5)) == turbulence_seed(5)
     params = turbulence(seed=0)
-    assert params[ak.P_TURB_SEED] == turbulence_seed(0)
+    assert params[ak.AIRP.turb_seed] == turbulence_seed(0)
     assert normal_draw(turbulence_seed(0), 4, 0) != noise_normal(0, 4, 0)
 
 
@@ -189,13 +189,13 @@ def test_coefficients_refresh_when_the_altitude_changes_and_never_for_speed():
     climb = 500.0 + 3000.0 * np.arange(n) / n  # across the low, medium and high altitude models
     out, _, state = fly(params, speeds, climb)
     assert np.all(np.isfinite(out))
-    assert 20 < state[ak.S_REFRESHES] < 400
+    assert 20 < state[ak.AIRS.refreshes] < 400
     _, _, level = fly(params, speeds, np.full(n, 3000.0))
-    assert level[ak.S_REFRESHES] == 1  # the filters are stepped in distance: V never refreshes them
+    assert level[ak.AIRS.refreshes] == 1  # the filters are stepped in distance: V never refreshes them
     params_every = params.copy()
-    params_every[ak.P_REFRESH_TOL] = 0.0
+    params_every[ak.AIRP.refresh_tol] = 0.0
     _, _, every = fly(params_every, np.full(50, 500.0), np.full(50, 3000.0))
-    assert every[ak.S_REFRESHES] == 50
+    assert every[ak.AIRS.refreshes] == 50
 
 
 @pytest.mark.parametrize("model", ["dryden", "von-karman"])
@@ -204,7 +204,7 @@ def test_the_field_is_frozen_whatever_the_speed(model):
     that pass no sample, one, or two), the aircraft meets the same field at the same distance,
     bit for bit, rotary gusts included (they are gradients of the field in distance)."""
     params = pack(None, TurbulenceConfig(model=model, intensity="moderate", seed=9), None, STEP_S)
-    spacing_ft = params[ak.P_SPACING_FT]
+    spacing_ft = params[ak.AIRP.spacing_ft]
     assert spacing_ft == pytest.approx(10.0)  # a third of the F-16's 30 ft wingspan
     fields = []
     for v in (300.0, 700.0, 1500.0):
@@ -246,7 +246,7 @@ def test_variance_holds_while_the_airspeed_varies():
     speeds = 500.0 + 150.0 * np.sin(2.0 * np.pi * np.arange(n) / 2000.0)
     out, _, state = fly(params, speeds, np.full(n, 5000.0))
     assert out[:, 5].std() == pytest.approx(10.6 + 1250.0 / 3750.0 * (10.1 - 10.6), rel=0.08)
-    assert state[ak.S_REFRESHES] == 1
+    assert state[ak.AIRS.refreshes] == 1
 
 
 def test_discretisation_is_exact_for_a_first_order_filter():
@@ -371,7 +371,7 @@ def test_everything_off_is_a_flag_and_zeros():
         pack(None, None, None, STEP_S),
         pack(WindConfig(), TurbulenceConfig(model="none"), GustConfig(amplitude_mps=0.0), STEP_S),
     ):
-        assert params[ak.P_ON] == 0.0
+        assert params[ak.AIRP.on] == 0.0
         state = initial_state(params)
         before = state.copy()
         out = np.full(AIR_OUT_SIZE, 7.0)

@@ -27,7 +27,7 @@ BUMP = {0.0: 0.0, 0.25: 0.5, 0.5: 1.0, 1.0: 0.0, 1.5: 0.0, 10.0: 0.0}
 def _factor(shape: str | None, x_over_d: float) -> float:
     gust = GustConfig(length_m=D_M) if shape is None else GustConfig(length_m=D_M, shape=shape)
     params = pack(None, None, gust, 0.01)
-    return ak.gust_factor(params[ak.P_GUST_SHAPE], x_over_d * D_FT, params[ak.P_GUST_LENGTH_FT])
+    return ak.gust_factor(params[ak.AIRP.gust_shape], x_over_d * D_FT, params[ak.AIRP.gust_length_ft])
 
 
 @pytest.mark.parametrize(("shape", "expected"), [(None, STANDARD), ("one-minus-cosine", STANDARD),

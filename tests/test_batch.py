@@ -252,7 +252,7 @@ def test_overrides_act_like_the_scenario_fields():
     base = make(simulation__duration_s=20.0)
     want = smigc.simulate(make(simulation__duration_s=20.0, model__aero_scale=1.07, model__mass_scale=0.93))
     nominal = smigc.simulate(base)
-    flown = batch.run([base, base], overrides=[{E.P_AERO_SCALE: 1.07, E.P_MASS_SCALE: 0.93}, {}])
+    flown = batch.run([base, base], overrides=[{E.PAR.aero_scale: 1.07, E.PAR.mass_scale: 0.93}, {}])
     assert_metrics_equal({k: float(v[0]) for k, v in flown.metrics.items()}, want.metrics, "override")
     assert_metrics_equal({k: float(v[1]) for k, v in flown.metrics.items()}, nominal.metrics, "no override")
     assert want.metrics["peak_alpha_deg"] != nominal.metrics["peak_alpha_deg"]

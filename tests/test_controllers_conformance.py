@@ -106,14 +106,21 @@ def case(request):
     LS = packed.law_state.copy()
     M = np.zeros(E.M_SIZE)
     E.init_metrics(M)
-    dt = P[E.P_DT]
+    dt = P[E.PAR.dt_s]
     observations, k = [], 0
     for t in TIMES_S:
         kt = round(t / dt)
         assert fly(packed, S, C, LS, M, k, kt) == E.STATUS_RUNNING, (name, t)
         k = kt
         obs, _ = cc.observe(
-            S, C[E.C_THROTTLE], P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T, time_s=kt * dt, step_s=dt
+            S,
+            C[E.LOOP.throttle],
+            P[E.PAR.target_speed_fps],
+            P[E.PAR.target_flight_path_rad],
+            P[E.PAR.xcg],
+            T,
+            time_s=kt * dt,
+            step_s=dt,
         )
         observations.append((kt * dt, obs, LS.copy()))
     return Case(name, cls, law, observations, simulate(SCENARIO, law))

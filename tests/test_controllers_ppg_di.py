@@ -47,16 +47,16 @@ def generic_states(n, seed):
         S[5] = math.radians(rng.uniform(-180.0, 180.0))
         S[6:9] = np.radians(rng.uniform(-20.0, 20.0, 3))
         S[11] = rng.uniform(1000.0, 15000.0)
-        S[E.S_SURF : E.S_SURF + 3] = rng.uniform(-8.0, 8.0, 3)
+        S[E.ST.surfaces : E.ST.surfaces + 3] = rng.uniform(-8.0, 8.0, 3)
         dist = math.exp(rng.uniform(math.log(500.0), math.log(20000.0)))
         direction = rng.normal(size=3)
         direction[0] += 1.5 * math.cos(S[5])
         direction[1] += 1.5 * math.sin(S[5])
         direction /= np.linalg.norm(direction)
-        S[E.S_TGT] = S[9] + dist * direction[0]
-        S[E.S_TGT + 1] = S[10] + dist * direction[1]
-        S[E.S_TGT + 2] = S[11] - 0.5 * dist * direction[2]
-        S[E.S_TGT + 3] = rng.uniform(-math.pi, math.pi)
+        S[E.ST.target_north_ft] = S[9] + dist * direction[0]
+        S[E.ST.target_east_ft] = S[10] + dist * direction[1]
+        S[E.ST.target_altitude_ft] = S[11] - 0.5 * dist * direction[2]
+        S[E.ST.target_heading_rad] = rng.uniform(-math.pi, math.pi)
         out.append((S, rng.uniform(0.1, 0.9), packed.params))
     return out
 
@@ -68,7 +68,9 @@ def samples():
 
 def observe(S, throttle, P):
     """(obs, B_f as a 3x3 copy, xd) of an engine state."""
-    obs, xd = cc.observe(S, throttle, P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T, step_s=P[E.P_DT])
+    obs, xd = cc.observe(
+        S, throttle, P[E.PAR.target_speed_fps], P[E.PAR.target_flight_path_rad], P[E.PAR.xcg], T, step_s=P[E.PAR.dt_s]
+    )
     return obs, obs[BF : BF + 9].reshape(3, 3).copy(), xd
 
 
@@ -103,7 +105,7 @@ def demands(ctx, nav):
 def normal_force(S, alpha, ctx):
     """qbar S C_L(alpha) + F_T sin(alpha), C_L = -CZ cos(alpha) + CX sin(alpha) from the tables."""
     vt, beta = S[0], S[2]
-    el, ail, rdr = S[E.S_SURF : E.S_SURF + 3]
+    el, ail, rdr = S[E.ST.surfaces : E.ST.surfaces + 3]
     rho = 2.377e-3 * (1.0 - 0.703e-5 * S[11]) ** 4.14
     qs = 0.5 * rho * vt * vt * 300.0
     cx, _, cz, _, _, _ = kernels.aero_coefficients(vt, alpha, beta, S[6], S[7], S[8], el, ail, rdr, 0.35, T)
@@ -190,9 +192,9 @@ def test_fast_loop_inversion_reproduces_kf_times_rate_error(samples, law):
         for _ in range(4):  # move the elevator to (nearly) its command: C_m is piecewise linear in it
             ctx, _, _ = observe(S, thr, P)
             u, (alpha_c, _, mu_c) = run_law(law, ctx)
-            if elevator_cell(u[1]) == elevator_cell(S[E.S_SURF]):
+            if elevator_cell(u[1]) == elevator_cell(S[E.ST.surfaces_elevator_deg]):
                 break
-            S[E.S_SURF] = min(max(u[1], -24.0), 24.0)
+            S[E.ST.surfaces_elevator_deg] = min(max(u[1], -24.0), 24.0)
         else:
             continue
         checked += 1
@@ -202,7 +204,7 @@ def test_fast_loop_inversion_reproduces_kf_times_rate_error(samples, law):
         d_s = np.array([ctx[OBS.alpha_dot_rps], ctx[OBS.beta_dot_rps], ctx[OBS.bank_dot_rps]]) - Bs @ omega
         err = np.array([alpha_c - alpha, -beta, math.remainder(mu_c - ctx[OBS.bank_rad], 2.0 * math.pi)])
         omega_c = np.linalg.solve(Bs, ks * err - d_s)
-        xd_new = stevens_lewis_xdot(S[:13].copy(), [thr, u[1], u[0], u[2]], xcg=P[E.P_XCG])
+        xd_new = stevens_lewis_xdot(S[:13].copy(), [thr, u[1], u[0], u[2]], xcg=P[E.PAR.xcg])
         expected = kf * (omega_c - omega)
         np.testing.assert_allclose(xd_new[6:9], expected, rtol=0, atol=1e-9 * (1.0 + np.abs(expected).max()))
     assert checked >= 20
@@ -213,8 +215,8 @@ def test_bank_error_is_wrapped():
     [(S, thr, P)] = states_along([0.0])
     S = S.copy()
     S[3] = math.radians(179.0)  # inverted, nearly; the pursuit asks for a bank near -180 - ...
-    S[E.S_TGT + 1] = S[10] - 2000.0  # target to the left and below
-    S[E.S_TGT + 2] = S[11] - 500.0
+    S[E.ST.target_east_ft] = S[10] - 2000.0  # target to the left and below
+    S[E.ST.target_altitude_ft] = S[11] - 500.0
     ctx, Bf, _ = observe(S, thr, P)
     law = PPGDI()
     _, (_, _, mu_c) = run_law(law, ctx)

@@ -82,7 +82,12 @@ def delta_speed_mps(e_m, rk: RangeKeeper):
 def base_ctx():
     packed = pack(load_scenario("paper"))
     obs, _ = cc.observe(
-        packed.state, packed.trim_throttle, packed.params[E.P_TGT_SPEED], packed.params[E.P_TGT_GAMMA], 0.35, T
+        packed.state,
+        packed.trim_throttle,
+        packed.params[E.PAR.target_speed_fps],
+        packed.params[E.PAR.target_flight_path_rad],
+        0.35,
+        T,
     )
     assert obs.shape == (OBS_SIZE,)
     return obs

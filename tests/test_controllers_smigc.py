@@ -49,18 +49,18 @@ def generic_states(n, seed):
         S[5] = math.radians(rng.uniform(-180.0, 180.0))
         S[6:9] = np.radians(rng.uniform(-30.0, 30.0, 3))
         S[11] = rng.uniform(1000.0, 15000.0)
-        S[E.S_SURF : E.S_SURF + 3] = rng.uniform(-10.0, 10.0, 3)
+        S[E.ST.surfaces : E.ST.surfaces + 3] = rng.uniform(-10.0, 10.0, 3)
         # target ahead of the chaser's velocity (a = -x_R/R < 0, G_s regular)
         v_dir = np.array([math.cos(S[5]), math.sin(S[5])])
         ahead = rng.uniform(2000.0, 8000.0)
         side = rng.uniform(-3000.0, 3000.0)
-        S[E.S_TGT] = S[9] + ahead * v_dir[0] - side * v_dir[1]
-        S[E.S_TGT + 1] = S[10] + ahead * v_dir[1] + side * v_dir[0]
-        S[E.S_TGT + 2] = S[11] + rng.uniform(-1500.0, 1500.0)
-        S[E.S_TGT + 3] = S[5] + math.radians(rng.uniform(-40.0, 40.0))
+        S[E.ST.target_north_ft] = S[9] + ahead * v_dir[0] - side * v_dir[1]
+        S[E.ST.target_east_ft] = S[10] + ahead * v_dir[1] + side * v_dir[0]
+        S[E.ST.target_altitude_ft] = S[11] + rng.uniform(-1500.0, 1500.0)
+        S[E.ST.target_heading_rad] = S[5] + math.radians(rng.uniform(-40.0, 40.0))
         P = packed.params.copy()
-        P[E.P_TGT_SPEED] = rng.uniform(350.0, 600.0)
-        P[E.P_TGT_GAMMA] = math.radians(rng.uniform(-10.0, 10.0))
+        P[E.PAR.target_speed_fps] = rng.uniform(350.0, 600.0)
+        P[E.PAR.target_flight_path_rad] = math.radians(rng.uniform(-10.0, 10.0))
         out.append((S, rng.uniform(0.1, 0.9), P))
     return out
 
@@ -72,7 +72,9 @@ def samples():
 
 def observe(S, throttle, P):
     """(obs, B_f as a 3x3 copy, xd) of an engine state."""
-    obs, xd = cc.observe(S, throttle, P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T, step_s=P[E.P_DT])
+    obs, xd = cc.observe(
+        S, throttle, P[E.PAR.target_speed_fps], P[E.PAR.target_flight_path_rad], P[E.PAR.xcg], T, step_s=P[E.PAR.dt_s]
+    )
     return obs, obs[BF : BF + 9].reshape(3, 3).copy(), xd
 
 
@@ -250,10 +252,10 @@ def _same_cell_states(samples, law, given_sigma_max):
         for _ in range(4):
             ctx, _, _ = observe(S, thr, P)
             u, _, _ = command(law, ctx, state)
-            if elevator_cell(u[1]) == elevator_cell(S[E.S_SURF]):
+            if elevator_cell(u[1]) == elevator_cell(S[E.ST.surfaces_elevator_deg]):
                 out.append((S.copy(), thr, P, ctx, state))
                 break
-            S[E.S_SURF] = min(max(u[1], -24.0), 24.0)
+            S[E.ST.surfaces_elevator_deg] = min(max(u[1], -24.0), 24.0)
     return out
 
 
@@ -266,9 +268,9 @@ def test_command_makes_sigma_dot_the_reaching_law(samples, law, given_sigma_max)
     assert len(cases) >= 15
     for S, thr, P, ctx, state in cases:
         u, _, new_state = command(law, ctx, state)
-        assert elevator_cell(u[1]) == elevator_cell(S[E.S_SURF])
+        assert elevator_cell(u[1]) == elevator_cell(S[E.ST.surfaces_elevator_deg])
         x = S[:13].copy()
-        xd_new = stevens_lewis_xdot(x, [thr, u[1], u[0], u[2]], xcg=P[E.P_XCG])
+        xd_new = stevens_lewis_xdot(x, [thr, u[1], u[0], u[2]], xcg=P[E.PAR.xcg])
         sigma_ref, Gs, gsdot = surfaces(ctx, law.omega_n_rps)
         sigma_dot = Gs @ b_s(ctx[OBS.alpha_rad], ctx[OBS.beta_rad]) @ xd_new[6:9] + gsdot
         assert new_state.shape == (4,) and new_state[3] == 1.0
@@ -302,9 +304,9 @@ def test_reaching_law_is_exercised_in_both_regimes(samples):
 def test_bf_makes_omega_dot_exactly_linear_in_aileron_and_rudder(samples, xcg):
     for S, thr, P in samples:
         P = P.copy()
-        P[E.P_XCG] = xcg
+        P[E.PAR.xcg] = xcg
         x = S[:13].copy()
-        el, ail, rdr = S[E.S_SURF : E.S_SURF + 3]
+        el, ail, rdr = S[E.ST.surfaces : E.ST.surfaces + 3]
         _, Bf, xd = observe(S, thr, P)
         for d_ail, d_rdr in ((7.0, 0.0), (0.0, -11.0), (-15.0, 20.0), (30.0, 45.0)):
             xd2 = stevens_lewis_xdot(x, [thr, el, ail + d_ail, rdr + d_rdr], xcg=xcg)
@@ -362,9 +364,9 @@ def _initial_with_target(north_ft=None, alt_ft=None):
     [(S, thr, P)] = states_along([0.0])
     S = S.copy()
     if north_ft is not None:
-        S[E.S_TGT] = S[9] + north_ft
+        S[E.ST.target_north_ft] = S[9] + north_ft
     if alt_ft is not None:
-        S[E.S_TGT + 2] = S[11] + alt_ft
+        S[E.ST.target_altitude_ft] = S[11] + alt_ft
     return S, thr, P
 
 

@@ -254,7 +254,7 @@ def test_geometry_places_the_target_at_range_bearing_elevation():
         # the engine's target state (ft) is that point
         p = pack(s)
         np.testing.assert_allclose(
-            p.state[E.S_TGT : E.S_TGT + 3] * FT,
+            p.state[E.ST.target : E.ST.target_heading_rad] * FT,
             [s.chaser.north_m + d[0], s.chaser.east_m + d[1], s.chaser.altitude_m + d[2]],
             rtol=1e-12,
             atol=1e-9,
@@ -520,25 +520,25 @@ def test_sensor_noise_is_reproducible_and_seeded():
 def test_noise_sigmas_are_packed_in_model_units():
     s = _short(**NOISY, **{"sensors.seed": 99})
     P = pack(s).params
-    assert P[E.P_NOISE_SEED] == 99
-    assert P[E.P_NOISE_SPEED] == pytest.approx(1.0 / FT, rel=1e-12)
-    assert P[E.P_NOISE_POS] == pytest.approx(3.0 / FT, rel=1e-12)
-    assert P[E.P_NOISE_ATT] == pytest.approx(math.radians(0.3), rel=1e-12)
-    assert P[E.P_NOISE_AB] == pytest.approx(math.radians(0.2), rel=1e-12)
-    assert P[E.P_NOISE_RATE] == pytest.approx(math.radians(0.5), rel=1e-12)
+    assert P[E.PAR.sensors_seed] == 99
+    assert P[E.PAR.sensors_speed_fps] == pytest.approx(1.0 / FT, rel=1e-12)
+    assert P[E.PAR.sensors_position_ft] == pytest.approx(3.0 / FT, rel=1e-12)
+    assert P[E.PAR.sensors_attitude_rad] == pytest.approx(math.radians(0.3), rel=1e-12)
+    assert P[E.PAR.sensors_alpha_beta_rad] == pytest.approx(math.radians(0.2), rel=1e-12)
+    assert P[E.PAR.sensors_rates_rps] == pytest.approx(math.radians(0.5), rel=1e-12)
 
 
 def test_measure_adds_noise_of_the_given_sigma_to_the_right_channels():
     P = np.zeros(E.P_SIZE)
-    P[E.P_NOISE_SEED] = 12345
-    P[E.P_NOISE_ATT] = 0.01
-    P[E.P_NOISE_POS] = 5.0
+    P[E.PAR.sensors_seed] = 12345
+    P[E.PAR.sensors_attitude_rad] = 0.01
+    P[E.PAR.sensors_position_ft] = 5.0
     S = np.arange(1.0, E.S_SIZE + 1.0)
     out = np.empty(13)
     n = 4000
     err = np.empty((n, 13))
     for k in range(n):
-        sensors.measure(S, P[E.P_SENSORS :], k, out)
+        sensors.measure(S, P[E.PAR.sensors :], k, out)
         err[k] = out - S[:13]
     # untouched: speed, alpha, beta, rates, power
     assert (err[:, [0, 1, 2, 6, 7, 8, 12]] == 0.0).all()

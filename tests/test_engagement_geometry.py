@@ -77,9 +77,9 @@ def geometry(S, P):
     mu = math.atan2(cwn[1, 2], cwn[2, 2])
     cvn = r2(gamma) @ r3(lam)
     p_c = np.array([S[9], S[10], -S[11]])
-    tg = S[E.S_TGT :]
+    tg = S[E.ST.target :]
     p_t = np.array([tg[0], tg[1], -tg[2]])
-    vts, gt = P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA]
+    vts, gt = P[E.PAR.target_speed_fps], P[E.PAR.target_flight_path_rad]
     v_t = vts * np.array([math.cos(gt) * math.cos(tg[3]), math.cos(gt) * math.sin(tg[3]), -math.sin(gt)])
     los = cvn @ (p_t - p_c)
     vt_v = cvn @ v_t
@@ -131,7 +131,7 @@ def states_along(scenario, times, controller=None):
     P = packed.params
     M = np.zeros(E.M_SIZE)
     E.init_metrics(M)
-    dt = P[E.P_DT]
+    dt = P[E.PAR.dt_s]
     out, k = [], 0
     for t in sorted(times):
         kt = round(t / dt)
@@ -158,17 +158,17 @@ def generic_states(n, seed):
         S[5] = math.radians(rng.uniform(-180.0, 180.0))
         S[6:9] = np.radians(rng.uniform(-40.0, 40.0, 3))
         S[11] = rng.uniform(1000.0, 20000.0)
-        S[E.S_SURF : E.S_SURF + 3] = rng.uniform(-15.0, 15.0, 3)
+        S[E.ST.surfaces : E.ST.surfaces + 3] = rng.uniform(-15.0, 15.0, 3)
         rel = rng.uniform(-6000.0, 6000.0, 3)
-        S[E.S_TGT] = S[9] + rel[0]
-        S[E.S_TGT + 1] = S[10] + rel[1]
-        S[E.S_TGT + 2] = S[11] + 0.5 * rel[2]
-        S[E.S_TGT + 3] = math.radians(rng.uniform(-180.0, 180.0))
+        S[E.ST.target_north_ft] = S[9] + rel[0]
+        S[E.ST.target_east_ft] = S[10] + rel[1]
+        S[E.ST.target_altitude_ft] = S[11] + 0.5 * rel[2]
+        S[E.ST.target_heading_rad] = math.radians(rng.uniform(-180.0, 180.0))
         Pi = P.copy()
-        Pi[E.P_TGT_SPEED] = rng.uniform(300.0, 600.0)
-        Pi[E.P_TGT_GAMMA] = math.radians(rng.uniform(-20.0, 20.0))
+        Pi[E.PAR.target_speed_fps] = rng.uniform(300.0, 600.0)
+        Pi[E.PAR.target_flight_path_rad] = math.radians(rng.uniform(-20.0, 20.0))
         C = np.zeros(E.loop_state_size(0))
-        C[E.C_THROTTLE] = 0.6
+        C[E.LOOP.throttle] = 0.6
         out.append((0.0, S, C, Pi))
     return out
 
@@ -188,7 +188,15 @@ def samples():
 
 def observe(S, C, P):
     """(obs, xd) of an engine state."""
-    return cc.observe(S, C[E.C_THROTTLE], P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T, step_s=P[E.P_DT])
+    return cc.observe(
+        S,
+        C[E.LOOP.throttle],
+        P[E.PAR.target_speed_fps],
+        P[E.PAR.target_flight_path_rad],
+        P[E.PAR.xcg],
+        T,
+        step_s=P[E.PAR.dt_s],
+    )
 
 
 def _rk4_plant(x, u, xcg, dt):
@@ -204,17 +212,17 @@ def _rk4_plant(x, u, xcg, dt):
 def neighbours(t, S, C, P, h=H_FD):
     """Engagement states at t-2h, t-h, t+h, t+2h: the chaser flown by RK4 under held
     controls (steps of h), the straight-flying target moved along its velocity."""
-    u = np.array([C[E.C_THROTTLE], *S[E.S_SURF : E.S_SURF + 3]])
-    vts, gt, psi_t = P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], S[E.S_TGT + 3]
+    u = np.array([C[E.LOOP.throttle], *S[E.ST.surfaces : E.ST.surfaces + 3]])
+    vts, gt, psi_t = P[E.PAR.target_speed_fps], P[E.PAR.target_flight_path_rad], S[E.ST.target_heading_rad]
     v_t = vts * np.array([math.cos(gt) * math.cos(psi_t), math.cos(gt) * math.sin(psi_t), math.sin(gt)])
     out = []
     for m in (-2, -1, 1, 2):
         x = S[:13].copy()
         for _ in range(abs(m)):
-            x = _rk4_plant(x, u, P[E.P_XCG], math.copysign(h, m))
+            x = _rk4_plant(x, u, P[E.PAR.xcg], math.copysign(h, m))
         Sm = S.copy()
         Sm[:13] = x
-        Sm[E.S_TGT : E.S_TGT + 3] += m * h * v_t
+        Sm[E.ST.target : E.ST.target_heading_rad] += m * h * v_t
         out.append(Sm)
     return out
 
@@ -239,7 +247,7 @@ def test_context_geometry_matches_numpy(samples):
         for key, idx in (("xr", OBS.los_x_ft), ("yr", OBS.los_y_ft), ("zr", OBS.los_z_ft)):
             assert ctx[idx] == pytest.approx(g[key], abs=1e-10 * R), (t, key)
         for key, idx in (("vtx", OBS.target_vx_fps), ("vty", OBS.target_vy_fps), ("vtz", OBS.target_vz_fps)):
-            assert ctx[idx] == pytest.approx(g[key], abs=1e-10 * P[E.P_TGT_SPEED]), (t, key)
+            assert ctx[idx] == pytest.approx(g[key], abs=1e-10 * P[E.PAR.target_speed_fps]), (t, key)
         assert ctx[OBS.gamma_rad] == pytest.approx(g["gamma"], abs=1e-12)
         assert math.remainder(ctx[OBS.heading_rad] - g["lam"], 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
         assert math.remainder(ctx[OBS.bank_rad] - g["mu"], 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
@@ -248,9 +256,11 @@ def test_context_geometry_matches_numpy(samples):
         assert ctx[OBS.cos_bank] == pytest.approx(math.cos(g["mu"]), abs=1e-13)
         assert ctx[OBS.sin_bank] == pytest.approx(math.sin(g["mu"]), abs=1e-13)
         assert ctx[OBS.los_error_rad] == pytest.approx(g["los_err"], abs=1e-9)
-        assert ctx[OBS.target_speed_along_los_fps] == pytest.approx(g["vt_along_los"], abs=1e-9 * P[E.P_TGT_SPEED])
+        assert ctx[OBS.target_speed_along_los_fps] == pytest.approx(
+            g["vt_along_los"], abs=1e-9 * P[E.PAR.target_speed_fps]
+        )
         vt_ned = (ctx[OBS.target_vn_fps], ctx[OBS.target_ve_fps], ctx[OBS.target_vd_fps])
-        np.testing.assert_allclose(vt_ned, g["v_t_ned"], rtol=0, atol=1e-12 * P[E.P_TGT_SPEED])
+        np.testing.assert_allclose(vt_ned, g["v_t_ned"], rtol=0, atol=1e-12 * P[E.PAR.target_speed_fps])
         # the inertial velocity the observation used is the one the model integrates
         np.testing.assert_allclose(xd[9:12], [g["v_ned"][0], g["v_ned"][1], -g["v_ned"][2]], rtol=0, atol=1e-9)
 
@@ -259,7 +269,14 @@ def test_observation_copies_the_state_and_its_derivative(samples):
     """The entries read straight off the state, its derivative and the caller (model units)."""
     for t, S, C, P in samples:
         obs, xd = cc.observe(
-            S, C[E.C_THROTTLE], P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T, time_s=t + 0.25, step_s=0.004
+            S,
+            C[E.LOOP.throttle],
+            P[E.PAR.target_speed_fps],
+            P[E.PAR.target_flight_path_rad],
+            P[E.PAR.xcg],
+            T,
+            time_s=t + 0.25,
+            step_s=0.004,
         )
         S0 = S.copy()
         for idx, value in (
@@ -270,9 +287,9 @@ def test_observation_copies_the_state_and_its_derivative(samples):
             (OBS.q_rps, S[7]),
             (OBS.r_rps, S[8]),
             (OBS.altitude_ft, S[11]),
-            (OBS.elevator_deg, S[E.S_SURF]),
-            (OBS.aileron_deg, S[E.S_SURF + 1]),
-            (OBS.rudder_deg, S[E.S_SURF + 2]),
+            (OBS.elevator_deg, S[E.ST.surfaces_elevator_deg]),
+            (OBS.aileron_deg, S[E.ST.surfaces_aileron_deg]),
+            (OBS.rudder_deg, S[E.ST.surfaces_rudder_deg]),
             (OBS.alpha_dot_rps, xd[1]),
             (OBS.beta_dot_rps, xd[2]),
             (OBS.p_dot_rps2, xd[6]),
@@ -280,13 +297,13 @@ def test_observation_copies_the_state_and_its_derivative(samples):
             (OBS.r_dot_rps2, xd[8]),
             (OBS.time_s, t + 0.25),
             (OBS.step_s, 0.004),
-            (OBS.throttle, C[E.C_THROTTLE]),
+            (OBS.throttle, C[E.LOOP.throttle]),
             (OBS.mass_slug, 1.0 / 1.57e-3),
         ):
             assert obs[idx] == pytest.approx(value, rel=1e-15, abs=0.0), (t, idx.name)
         # xd is the model's derivative at the state, the surfaces and the throttle
-        u = [C[E.C_THROTTLE], *S[E.S_SURF : E.S_SURF + 3]]
-        np.testing.assert_allclose(xd, stevens_lewis_xdot(S[:13].copy(), u, xcg=P[E.P_XCG]), rtol=1e-13, atol=1e-12)
+        u = [C[E.LOOP.throttle], *S[E.ST.surfaces : E.ST.surfaces + 3]]
+        np.testing.assert_allclose(xd, stevens_lewis_xdot(S[:13].copy(), u, xcg=P[E.PAR.xcg]), rtol=1e-13, atol=1e-12)
         assert np.all(np.isfinite(obs))
         np.testing.assert_array_equal(S, S0)  # nothing passed in is modified
 
@@ -296,11 +313,13 @@ def test_context_forces_match_the_model(samples):
     for _, S, C, P in samples:
         ctx, _ = observe(S, C, P)
         vt, alpha, beta = S[0], S[1], S[2]
-        el, ail, rdr = S[E.S_SURF : E.S_SURF + 3]
+        el, ail, rdr = S[E.ST.surfaces : E.ST.surfaces + 3]
         rho = 2.377e-3 * (1.0 - 0.703e-5 * S[11]) ** 4.14
         qs = 0.5 * rho * vt * vt * 300.0
         assert ctx[OBS.qbar_area_lbf] == pytest.approx(qs, rel=1e-12)
-        cx, cy, cz, _, _, _ = kernels.aero_coefficients(vt, alpha, beta, S[6], S[7], S[8], el, ail, rdr, P[E.P_XCG], T)
+        cx, cy, cz, _, _, _ = kernels.aero_coefficients(
+            vt, alpha, beta, S[6], S[7], S[8], el, ail, rdr, P[E.PAR.xcg], T
+        )
         f_body = qs * np.array([cx, cy, cz])
         f_wind = c_wb(alpha, beta) @ f_body
         assert ctx[OBS.lift_lbf] == pytest.approx(-f_wind[2], rel=1e-11, abs=1e-9)
@@ -313,7 +332,9 @@ def test_context_forces_match_the_model(samples):
         h = math.radians(0.01)
         cl = []
         for a in (alpha + h, alpha - h):
-            cxa, _, cza, _, _, _ = kernels.aero_coefficients(vt, a, beta, S[6], S[7], S[8], el, ail, rdr, P[E.P_XCG], T)
+            cxa, _, cza, _, _, _ = kernels.aero_coefficients(
+                vt, a, beta, S[6], S[7], S[8], el, ail, rdr, P[E.PAR.xcg], T
+            )
             cl.append(-cza * math.cos(a) + cxa * math.sin(a))
         assert ctx[OBS.lift_slope_per_rad] == pytest.approx((cl[0] - cl[1]) / (2 * h), rel=1e-9)
         load = (ctx[OBS.lift_lbf] + ctx[OBS.thrust_lbf] * math.sin(alpha)) / (kernels.MASS_SLUG * 32.17)
@@ -436,18 +457,18 @@ def fine_trajectory():
     LS = packed.law_state.copy()
     M = np.zeros(E.M_SIZE)
     E.init_metrics(M)
-    states, throttles = [S.copy()], [C[E.C_THROTTLE]]
+    states, throttles = [S.copy()], [C[E.LOOP.throttle]]
     for k in range(4000):
         assert fly(packed, S, C, LS, M, k, k + 1) == E.STATUS_RUNNING
         states.append(S.copy())
-        throttles.append(C[E.C_THROTTLE])
+        throttles.append(C[E.LOOP.throttle])
     return P, states, throttles
 
 
 def test_primed_rates_along_the_engine_trajectory(fine_trajectory):
     """Central differences of s1, s2, gamma, lambda, mu along the recorded 1 kHz trajectory."""
     P, states, throttles = fine_trajectory
-    dt = P[E.P_DT]
+    dt = P[E.PAR.dt_s]
     geo = [geometry(S, P) for S in states]
     s1 = np.array([g["s1"] for g in geo])
     s2 = np.array([g["s2"] for g in geo])
@@ -456,7 +477,9 @@ def test_primed_rates_along_the_engine_trajectory(fine_trajectory):
     mu = np.unwrap([g["mu"] for g in geo])
     worst = {"s1": 0.0, "s2": 0.0, "tan": 0.0, "gdot": 0.0, "ldot": 0.0, "mudot": 0.0}
     for k in range(1, len(states) - 1, 7):
-        ctx, _ = cc.observe(states[k], throttles[k], P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], T)
+        ctx, _ = cc.observe(
+            states[k], throttles[k], P[E.PAR.target_speed_fps], P[E.PAR.target_flight_path_rad], P[E.PAR.xcg], T
+        )
         scale = ctx[OBS.speed_fps] / ctx[OBS.range_ft]
         s1p, s2p = primed_rates(ctx)
         t1, t2 = primed_rates(ctx, use_tan=True)

@@ -94,7 +94,7 @@ def engine_surfaces_after_one_step(scenario, law, surfaces_deg, commands_deg):
 
     p = pack(scenario, law)
     S = p.state.copy()
-    S[E.S_SURF : E.S_SURF + 3] = surfaces_deg
+    S[E.ST.surfaces : E.ST.surfaces + 3] = surfaces_deg
     work = np.empty((5, S.shape[0]))
     T = packed_tables(scenario.simulation.tables)
     E.rk4_step(
@@ -109,7 +109,7 @@ def engine_surfaces_after_one_step(scenario, law, surfaces_deg, commands_deg):
         np.empty(0),
         np.zeros(12),  # still air
     )
-    return S[E.S_SURF : E.S_SURF + 3].copy()
+    return S[E.ST.surfaces : E.ST.surfaces + 3].copy()
 
 
 # --- the independent plant: reference F-16 flown with the scenario's model error ---------------

@@ -239,7 +239,12 @@ def test_step_once_never_mutates_and_matches_the_loop():
 
     p = pack(sc, law)
     obs, _ = context.observe(
-        p.state, p.trim_throttle, p.params[E.P_TGT_SPEED], p.params[E.P_TGT_GAMMA], sc.simulation.xcg, packed_tables()
+        p.state,
+        p.trim_throttle,
+        p.params[E.PAR.target_speed_fps],
+        p.params[E.PAR.target_flight_path_rad],
+        sc.simulation.xcg,
+        packed_tables(),
     )
     state = law.initial_state()
     obs0, state0 = obs.copy(), state.copy()

@@ -113,7 +113,12 @@ def _observation(scenario):
     packed = pack(scenario, "smigc-ep")
     P = packed.params
     obs, _ = observe(
-        packed.state, packed.trim_throttle, P[E.P_TGT_SPEED], P[E.P_TGT_GAMMA], P[E.P_XCG], packed_tables()
+        packed.state,
+        packed.trim_throttle,
+        P[E.PAR.target_speed_fps],
+        P[E.PAR.target_flight_path_rad],
+        P[E.PAR.xcg],
+        packed_tables(),
     )
     return obs
 

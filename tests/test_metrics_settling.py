@@ -18,9 +18,9 @@ DT = 0.01
 def _metrics(duration_s: float, last_bad_los1_s: float, completed: bool = True) -> dict:
     M = np.zeros(E.M_SIZE)
     E.init_metrics(M)
-    M[E.M_ROWS] = round(duration_s / DT) + 1
-    M[E.M_STATUS] = E.STATUS_COMPLETED if completed else E.STATUS_GROUND
-    M[E.M_LAST_BAD_LOS1] = last_bad_los1_s
+    M[E.MET.rows] = round(duration_s / DT) + 1
+    M[E.MET.status] = E.STATUS_COMPLETED if completed else E.STATUS_GROUND
+    M[E.MET.last_bad_los1_s] = last_bad_los1_s
     return metrics_from_accumulators(M, DT, 20.0)
 
 

@@ -13,8 +13,6 @@ import numpy as np
 
 from smigc import engine as E
 from smigc import status as st
-from smigc import units
-from smigc.air.block import HISTORY_CHANNELS as AIR_HISTORY_CHANNELS
 from smigc.engine.metrics import SETTLING_RULE
 from smigc.laws.smigc import MIN_COS_LOS as SMIGC_MIN_COS_LOS
 from smigc.outputs import atomic
@@ -157,53 +155,11 @@ def refine_stop(status: Status, message: str, metrics: dict, scenario) -> str:
     return message
 
 
-_M2FT = units.M_TO_FT
-_R2D = units.DEG_PER_RAD
-_FT = units.FT_TO_M
-
-# (name, engine index, scale to SI/deg, unit)
-CHANNELS: tuple[tuple[str, int, float, str], ...] = (
-    ("time_s", E.H_TIME, 1.0, "s"),
-    ("north_m", E.H_NORTH, _FT, "m"),
-    ("east_m", E.H_EAST, _FT, "m"),
-    ("altitude_m", E.H_ALT, _FT, "m"),
-    ("target_north_m", E.H_TNORTH, _FT, "m"),
-    ("target_east_m", E.H_TEAST, _FT, "m"),
-    ("target_altitude_m", E.H_TALT, _FT, "m"),
-    ("target_heading_deg", E.H_TGT_HEADING, _R2D, "deg"),
-    ("speed_mps", E.H_SPEED, _FT, "m/s"),
-    ("ground_speed_mps", E.H_GROUND_SPEED, _FT, "m/s"),
-    ("range_m", E.H_RANGE, _FT, "m"),
-    ("los_error_deg", E.H_LOS, _R2D, "deg"),
-    ("alpha_deg", E.H_ALPHA, _R2D, "deg"),
-    ("beta_deg", E.H_BETA, _R2D, "deg"),
-    ("roll_deg", E.H_ROLL, _R2D, "deg"),
-    ("pitch_deg", E.H_PITCH, _R2D, "deg"),
-    ("yaw_deg", E.H_YAW, _R2D, "deg"),
-    ("bank_deg", E.H_BANK, _R2D, "deg"),
-    ("gamma_deg", E.H_GAMMA, _R2D, "deg"),
-    ("heading_deg", E.H_HEADING, _R2D, "deg"),
-    ("p_dps", E.H_P, _R2D, "deg/s"),
-    ("q_dps", E.H_Q, _R2D, "deg/s"),
-    ("r_dps", E.H_R, _R2D, "deg/s"),
-    ("load_factor_g", E.H_LOAD, 1.0, "g"),
-    ("elevator_deg", E.H_EL, 1.0, "deg"),
-    ("aileron_deg", E.H_AIL, 1.0, "deg"),
-    ("rudder_deg", E.H_RUD, 1.0, "deg"),
-    ("elevator_cmd_deg", E.H_EL_CMD, 1.0, "deg"),
-    ("aileron_cmd_deg", E.H_AIL_CMD, 1.0, "deg"),
-    ("rudder_cmd_deg", E.H_RUD_CMD, 1.0, "deg"),
-    ("throttle", E.H_THROTTLE, 1.0, "-"),
-    ("power_pct", E.H_POWER, 1.0, "%"),
-    ("thrust_n", E.H_THRUST, units.LBF_TO_N, "N"),
+CHANNELS: tuple[tuple[str, int, float, str], ...] = tuple(
+    (slot.channel, start, slot.scale, slot.channel_unit) for _, start, slot in E.HISTORY.leaves() if slot.channel
 )
-"""Channels every run records; the law's diagnostics follow under the law's own names."""
-
-
-CHANNELS = CHANNELS + tuple(
-    (name, E.H_AIR + index, scale, "m/s" if name.endswith("_mps") else "rad/s")
-    for name, index, scale in AIR_HISTORY_CHANNELS
-)
+"""(name, engine index, scale to SI/deg, unit) of the channels every run records, from the
+history's declaration; the law's diagnostics follow under the law's own names."""
 
 
 def channels_from_history(hist: np.ndarray, law) -> dict[str, np.ndarray]:
@@ -213,7 +169,7 @@ def channels_from_history(hist: np.ndarray, law) -> dict[str, np.ndarray]:
     """
     out = {name: hist[:, idx] * scale for name, idx, scale, _ in CHANNELS}
     for i, name in enumerate(type(law).diagnostics):
-        out[name] = hist[:, E.H_DIAG + i].copy()
+        out[name] = hist[:, E.HIS.diag + i].copy()
     return out
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from smigc import __version__, units
 from smigc import engine as E
 from smigc import status as st
+from smigc.engine import accumulate, sensors, targets
 from smigc.engine.compile import ensure_compiled
 from smigc.engine.metrics import airframe_warnings, metrics_from_accumulators
 from smigc.engine.targets import MANEUVER_KINDS
@@ -101,57 +102,73 @@ def pack(scenario: Scenario, controller=None) -> Packed:
         tr = trim_level(ch.speed_mps, ch.altitude_m, xcg=sim.xcg, tables=sim.tables)
     except ValueError as exc:
         raise ValueError(f"chaser: cannot be trimmed at {ch.speed_mps} m/s, {ch.altitude_m} m: {exc}") from None
-    S = np.zeros(E.S_SIZE)
-    S[:13] = tr.state
-    S[5] = math.radians(ch.heading_deg)
-    S[9] = units.m_to_ft(ch.north_m)
-    S[10] = units.m_to_ft(ch.east_m)
-    S[E.S_SURF] = tr.elevator_deg
-    S[E.S_SURF + 1] = tr.aileron_deg
-    S[E.S_SURF + 2] = tr.rudder_deg
     tgt_north_m, tgt_east_m, tgt_alt_m = scenario.target_position_m()
-    S[E.S_TGT] = units.m_to_ft(tgt_north_m)
-    S[E.S_TGT + 1] = units.m_to_ft(tgt_east_m)
-    S[E.S_TGT + 2] = units.m_to_ft(tgt_alt_m)
-    S[E.S_TGT + 3] = math.radians(tg.heading_deg)
-
-    P = np.zeros(E.P_SIZE)
-    P[E.P_DT] = sim.step_s
-    P[E.P_N_STEPS] = sim.n_steps
-    P[E.P_XCG] = sim.xcg
-    P[E.P_ACTUATORS] = 1.0 if sim.actuators else 0.0
-    P[E.P_TGT_SPEED] = units.m_to_ft(tg.speed_mps)
-    P[E.P_TGT_GAMMA] = math.radians(tg.flight_path_deg)
-    P[E.P_TGT_KIND] = MANEUVER_KINDS.index(tg.maneuver.kind)
-    P[E.P_TGT_RATE] = math.radians(tg.maneuver.turn_rate_dps)
-    P[E.P_TGT_START] = tg.maneuver.start_s
-    P[E.P_TGT_PERIOD] = tg.maneuver.period_s
-    P[E.P_RD : E.P_RD + 6] = scenario.range_keeper_params().pack()
-    P[E.P_ALPHA_MAX] = math.radians(STOP_LIMITS["alpha_max_deg"])
-    P[E.P_ALPHA_MIN] = math.radians(STOP_LIMITS["alpha_min_deg"])
-    P[E.P_BETA_MAX] = math.radians(STOP_LIMITS["beta_max_deg"])
-    P[E.P_VMIN] = units.m_to_ft(STOP_LIMITS["min_speed_mps"])
-    P[E.P_COLLISION] = units.m_to_ft(STOP_LIMITS["collision_range_m"])
-    P[E.P_CHATTER_START] = LATE_WINDOW_START_S
-    P[E.P_REV_RATE] = REVERSAL_DEADBAND_DPS
+    S = E.STATE.pack(
+        {
+            "chaser": tr.state,
+            "surfaces": (tr.elevator_deg, tr.aileron_deg, tr.rudder_deg),
+            "target": targets.STATE.pack(
+                {
+                    "north_ft": units.m_to_ft(tgt_north_m),
+                    "east_ft": units.m_to_ft(tgt_east_m),
+                    "altitude_ft": units.m_to_ft(tgt_alt_m),
+                    "heading_rad": math.radians(tg.heading_deg),
+                }
+            ),
+        }
+    )
+    S[E.ST.chaser_yaw_rad] = math.radians(ch.heading_deg)
+    S[E.ST.chaser_north_ft] = units.m_to_ft(ch.north_m)
+    S[E.ST.chaser_east_ft] = units.m_to_ft(ch.east_m)
     err, sens = scenario.model, scenario.sensors
-    P[E.P_AERO_SCALE] = err.aero_scale
-    P[E.P_CONTROL_SCALE] = err.control_scale
-    P[E.P_MASS_SCALE] = err.mass_scale
-    P[E.P_INERTIA_SCALE] = err.inertia_scale
-    P[E.P_NOISE_SEED] = sens.seed
-    P[E.P_NOISE_SPEED] = units.m_to_ft(sens.speed_mps)
-    P[E.P_NOISE_AB] = math.radians(sens.alpha_beta_deg)
-    P[E.P_NOISE_ATT] = math.radians(sens.attitude_deg)
-    P[E.P_NOISE_RATE] = math.radians(sens.rates_dps)
-    P[E.P_NOISE_POS] = units.m_to_ft(sens.position_m)
-    P[E.P_LATENCY_STEPS] = scenario.latency_steps
-    P[E.P_SAMPLE_STEPS] = scenario.sample_steps
-    P[E.P_AIR_STEPS] = air_every_steps(scenario)
+    P = E.PARAMS.pack(
+        {
+            "dt_s": sim.step_s,
+            "xcg": sim.xcg,
+            "actuators": 1.0 if sim.actuators else 0.0,
+            "target": targets.PARAMS.pack(
+                {
+                    "speed_fps": units.m_to_ft(tg.speed_mps),
+                    "flight_path_rad": math.radians(tg.flight_path_deg),
+                    "kind": MANEUVER_KINDS.index(tg.maneuver.kind),
+                    "turn_rate_rps": math.radians(tg.maneuver.turn_rate_dps),
+                    "start_s": tg.maneuver.start_s,
+                    "period_s": tg.maneuver.period_s,
+                }
+            ),
+            "range_keeper": scenario.range_keeper_params().pack(),
+            "alpha_max_rad": math.radians(STOP_LIMITS["alpha_max_deg"]),
+            "alpha_min_rad": math.radians(STOP_LIMITS["alpha_min_deg"]),
+            "beta_max_rad": math.radians(STOP_LIMITS["beta_max_deg"]),
+            "min_speed_fps": units.m_to_ft(STOP_LIMITS["min_speed_mps"]),
+            "metrics": accumulate.PARAMS.pack(
+                {"late_window_start_s": LATE_WINDOW_START_S, "reversal_deadband_dps": REVERSAL_DEADBAND_DPS}
+            ),
+            "collision_range_ft": units.m_to_ft(STOP_LIMITS["collision_range_m"]),
+            "n_steps": sim.n_steps,
+            "aero_scale": err.aero_scale,
+            "control_scale": err.control_scale,
+            "mass_scale": err.mass_scale,
+            "inertia_scale": err.inertia_scale,
+            "latency_steps": scenario.latency_steps,
+            "sample_steps": scenario.sample_steps,
+            "air_steps": air_every_steps(scenario),
+            "sensors": sensors.PARAMS.pack(
+                {
+                    "seed": sens.seed,
+                    "speed_fps": units.m_to_ft(sens.speed_mps),
+                    "alpha_beta_rad": math.radians(sens.alpha_beta_deg),
+                    "attitude_rad": math.radians(sens.attitude_deg),
+                    "rates_rps": math.radians(sens.rates_dps),
+                    "position_ft": units.m_to_ft(sens.position_m),
+                }
+            ),
+        }
+    )
 
     C = np.zeros(E.loop_state_size(scenario.latency_steps))
-    C[E.C_THROTTLE] = tr.throttle
-    C[E.C_DIAG : E.C_DIAG + E.DIAG_SIZE] = np.nan
+    C[E.LOOP.throttle] = tr.throttle
+    C[E.LOOP_STATE.span("diag")] = np.nan
     LP = np.ascontiguousarray(law.pack(), dtype=np.float64)
     LS = np.ascontiguousarray(law.initial_state(), dtype=np.float64)
     AP, AS = pack_air(scenario)
@@ -173,7 +190,7 @@ def pack_air(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
 
     step_s = scenario.simulation.step_s * air_every_steps(scenario)
     AP = air.pack(scenario.wind, scenario.turbulence, scenario.gust, step_s)
-    if AP[air.kernels.P_ON] == 0.0:
+    if AP[air.kernels.AIRP.on] == 0.0:
         return _NO_AIR_PARAMS.copy(), np.zeros(1)
     return AP, air.initial_state(AP)
 
@@ -199,8 +216,8 @@ def outcome(packed: Packed, M: np.ndarray, T: np.ndarray) -> tuple[int, str]:
     return, or returned a code from ``LAW_CUSTOM`` up that its ``stop_reasons`` do not name.
     """
     law = packed.controller
-    code = int(M[E.M_STATUS])
-    stop = None if code == E.STATUS_COMPLETED else float(M[E.M_STOP_TIME])
+    code = int(M[E.MET.status])
+    stop = None if code == E.STATUS_COMPLETED else float(M[E.MET.stop_time_s])
     if code >= st.LAW_CUSTOM and code not in type(law).stop_reasons:
         detail = f"returned {code}, a code its stop_reasons do not name"
     elif code == E.STATUS_LAW_ERROR:
@@ -220,8 +237,8 @@ def law_error_detail(packed: Packed, M: np.ndarray, T: np.ndarray) -> str:
     """What the law's step did at a ``LAW_ERROR`` stop: the code it returned, or the exception it
     raised. The compiled loop keeps only that it raised; the exception's type and first line come
     from flying the engagement once more (the same arrays, so the same flight) with the step's
-    exception let out of the loop (``M_LAW_RAISE``)."""
-    value = float(M[E.M_LAW_CODE])
+    exception let out of the loop (``MET.law_raise``)."""
+    value = float(M[E.MET.law_code])
     if not math.isnan(value):
         code = int(value)
         what = f"the engine's code for {Status(code).label}" if code in set(Status) else "not a stop code"
@@ -230,8 +247,8 @@ def law_error_detail(packed: Packed, M: np.ndarray, T: np.ndarray) -> str:
 
     M2 = np.zeros(E.M_SIZE)
     E.init_metrics(M2)
-    M2[E.M_LAW_RAISE] = 1.0
-    n = int(packed.params[E.P_N_STEPS])
+    M2[E.MET.law_raise] = 1.0
+    n = int(packed.params[E.PAR.n_steps])
     air_fn = E.air_kernel(packed.air_params.size > 1)
     try:
         E.kernel()(
@@ -314,9 +331,9 @@ def call_steps(n_steps: int, air_every: int, progress: bool) -> int:
 def make_result(scenario: Scenario, packed: Packed, M: np.ndarray, hist, wall_time_s: float, warnings) -> Result:
     """A :class:`Result` from a flown engagement's metrics vector and history rows."""
     law = packed.controller
-    code = int(M[E.M_STATUS])
+    code = int(M[E.MET.status])
     status_code, message = outcome(packed, M, packed_tables(scenario.simulation.tables))
-    rows = int(M[E.M_ROWS])
+    rows = int(M[E.MET.rows])
     dt = scenario.simulation.step_s
     channels = channels_from_history(hist[:rows], law) if hist is not None else {}
     return Result(

@@ -12,24 +12,14 @@ import numpy as np
 from smigc.air import kernels as ak
 from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig
 from smigc.air.milspec import INTENSITY_CODE, MODEL_CODE
-from smigc.units import FT_TO_M, M_TO_FT
+from smigc.units import M_TO_FT
 
 SHEAR_CODE = {"none": 0, "power": 1, "log": 2}
 GUST_SHAPE_CODE = {"one-minus-cosine-bump": 0, "one-minus-cosine": 1, "ramp": 1}
 _MASK64 = (1 << 64) - 1
 _TURBULENCE_SALT = 0x7475726275_6C656E  # "turbulen": keeps the stream apart from sensor noise
 
-HISTORY_CHANNELS = (
-    ("wind_north_mps", ak.OUT_WIND_N_FPS, FT_TO_M),
-    ("wind_east_mps", ak.OUT_WIND_E_FPS, FT_TO_M),
-    ("wind_down_mps", ak.OUT_WIND_D_FPS, FT_TO_M),
-    ("gust_u_mps", ak.OUT_GUST_U_FPS, FT_TO_M),
-    ("gust_v_mps", ak.OUT_GUST_V_FPS, FT_TO_M),
-    ("gust_w_mps", ak.OUT_GUST_W_FPS, FT_TO_M),
-    ("gust_p_rps", ak.OUT_GUST_P_RPS, 1.0),
-    ("gust_q_rps", ak.OUT_GUST_Q_RPS, 1.0),
-    ("gust_r_rps", ak.OUT_GUST_R_RPS, 1.0),
-)
+HISTORY_CHANNELS = tuple((slot.channel, int(ak.OUT[slot.name]), slot.scale) for slot in ak.AIR_OUT.slots)
 """(history name in SI, index into ``out``, factor from model units to SI)."""
 
 
@@ -82,44 +72,44 @@ def pack(
     if not (refresh_tolerance >= 0.0 and math.isfinite(refresh_tolerance)):
         raise ValueError(f"refresh_tolerance: {refresh_tolerance} must be >= 0 and finite")
     p = np.zeros(ak.P_SIZE)
-    p[ak.P_STEP_S] = step_s
-    p[ak.P_REFRESH_TOL] = refresh_tolerance
-    p[ak.P_SHEAR_CEILING_FT] = math.inf
-    p[ak.P_SHEAR_REF_FT] = 20.0
+    p[ak.AIRP.step_s] = step_s
+    p[ak.AIRP.refresh_tol] = refresh_tolerance
+    p[ak.AIRP.shear_ceiling_ft] = math.inf
+    p[ak.AIRP.shear_ref_ft] = 20.0
     if wind is not None and (wind.speed_mps != 0.0 or wind.vertical_mps != 0.0):
         to_rad = math.radians(wind.from_deg)
         speed_fps = wind.speed_mps * M_TO_FT
-        p[ak.P_WIND_ON] = 1.0
-        p[ak.P_WIND_N_FPS] = -speed_fps * math.cos(to_rad)
-        p[ak.P_WIND_E_FPS] = -speed_fps * math.sin(to_rad)
-        p[ak.P_WIND_D_FPS] = -wind.vertical_mps * M_TO_FT
-        p[ak.P_SHEAR_KIND] = SHEAR_CODE[wind.shear]
-        p[ak.P_SHEAR_REF_FT] = wind.reference_altitude_m * M_TO_FT
-        p[ak.P_SHEAR_EXPONENT] = wind.shear_exponent
-        p[ak.P_SHEAR_Z0_FT] = wind.roughness_length_m * M_TO_FT
+        p[ak.AIRP.wind_on] = 1.0
+        p[ak.AIRP.wind_n_fps] = -speed_fps * math.cos(to_rad)
+        p[ak.AIRP.wind_e_fps] = -speed_fps * math.sin(to_rad)
+        p[ak.AIRP.wind_d_fps] = -wind.vertical_mps * M_TO_FT
+        p[ak.AIRP.shear_kind] = SHEAR_CODE[wind.shear]
+        p[ak.AIRP.shear_ref_ft] = wind.reference_altitude_m * M_TO_FT
+        p[ak.AIRP.shear_exponent] = wind.shear_exponent
+        p[ak.AIRP.shear_z0_ft] = wind.roughness_length_m * M_TO_FT
         if wind.shear_ceiling_m is not None:
-            p[ak.P_SHEAR_CEILING_FT] = wind.shear_ceiling_m * M_TO_FT
+            p[ak.AIRP.shear_ceiling_ft] = wind.shear_ceiling_m * M_TO_FT
     if turbulence is not None and turbulence.model != "none":
-        p[ak.P_TURB_MODEL] = MODEL_CODE[turbulence.model]
+        p[ak.AIRP.turb_model] = MODEL_CODE[turbulence.model]
         intensity = turbulence.effective_intensity
         if intensity is None:
-            p[ak.P_TURB_INTENSITY] = 0.0
-            p[ak.P_TURB_SIGMA_FPS] = turbulence.sigma_mps * M_TO_FT
-            p[ak.P_TURB_LENGTH_FT] = turbulence.length_m * M_TO_FT
+            p[ak.AIRP.turb_intensity] = 0.0
+            p[ak.AIRP.turb_sigma_fps] = turbulence.sigma_mps * M_TO_FT
+            p[ak.AIRP.turb_length_ft] = turbulence.length_m * M_TO_FT
         else:
-            p[ak.P_TURB_INTENSITY] = INTENSITY_CODE[intensity]
-        p[ak.P_TURB_ANGULAR] = 1.0 if turbulence.angular else 0.0
-        p[ak.P_TURB_SEED] = float(turbulence_seed(turbulence.seed))
-        p[ak.P_WINGSPAN_FT] = turbulence.wingspan_m * M_TO_FT
-        p[ak.P_SPACING_FT] = turbulence.effective_spacing_m * M_TO_FT
+            p[ak.AIRP.turb_intensity] = INTENSITY_CODE[intensity]
+        p[ak.AIRP.turb_angular] = 1.0 if turbulence.angular else 0.0
+        p[ak.AIRP.turb_seed] = float(turbulence_seed(turbulence.seed))
+        p[ak.AIRP.wingspan_ft] = turbulence.wingspan_m * M_TO_FT
+        p[ak.AIRP.spacing_ft] = turbulence.effective_spacing_m * M_TO_FT
     if gust is not None and gust.amplitude_mps != 0.0:
-        p[ak.P_GUST_ON] = 1.0
-        p[ak.P_GUST_START_S] = gust.start_s
-        p[ak.P_GUST_LENGTH_FT] = gust.length_m * M_TO_FT
-        p[ak.P_GUST_AMPLITUDE_FPS] = gust.amplitude_mps * M_TO_FT
-        p[ak.P_GUST_DIR_X : ak.P_GUST_DIR_Z + 1] = gust.unit_direction()
-        p[ak.P_GUST_SHAPE] = GUST_SHAPE_CODE[gust.shape]
-    p[ak.P_ON] = 1.0 if (p[ak.P_WIND_ON] or p[ak.P_TURB_MODEL] or p[ak.P_GUST_ON]) else 0.0
+        p[ak.AIRP.gust_on] = 1.0
+        p[ak.AIRP.gust_start_s] = gust.start_s
+        p[ak.AIRP.gust_length_ft] = gust.length_m * M_TO_FT
+        p[ak.AIRP.gust_amplitude_fps] = gust.amplitude_mps * M_TO_FT
+        p[ak.AIR_PARAMS.span("gust_dir")] = gust.unit_direction()
+        p[ak.AIRP.gust_shape] = GUST_SHAPE_CODE[gust.shape]
+    p[ak.AIRP.on] = 1.0 if (p[ak.AIRP.wind_on] or p[ak.AIRP.turb_model] or p[ak.AIRP.gust_on]) else 0.0
     return p
 
 
@@ -134,8 +124,8 @@ def initial_state(air_params: np.ndarray) -> np.ndarray:
     if air_params.shape != (ak.P_SIZE,):
         raise ValueError(f"air_params: expected shape ({ak.P_SIZE},), got {air_params.shape}")
     s = np.zeros(ak.S_SIZE)
-    s[ak.S_FRESH] = 1.0
-    orders = ak.chain_orders(int(air_params[ak.P_TURB_MODEL]), bool(air_params[ak.P_TURB_ANGULAR]))
+    s[ak.AIRS.fresh] = 1.0
+    orders = ak.chain_orders(int(air_params[ak.AIRP.turb_model]), bool(air_params[ak.AIRP.turb_angular]))
     for chain, n in enumerate(orders):
-        s[ak.S_CHAIN0 + chain * ak.CHAIN_STRIDE + ak.C_ORDER] = n
+        s[ak.AIRS.chains + chain * ak.CHAIN_STRIDE + ak.CH.order] = n
     return s

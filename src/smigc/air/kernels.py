@@ -7,7 +7,7 @@ Block interface
 ---------------
 ``air_params = smigc.air.pack(wind, turbulence, gust, step_s)``
     Python, once per run: the three configs (each may be None) and the plant step (s) → a 1-D
-    float64 array of :data:`P_SIZE` (SI → model units here, indices ``P_*``).
+    float64 array of :data:`P_SIZE` (SI → model units here, :data:`AIR_PARAMS`).
 ``air_state = smigc.air.initial_state(air_params)``
     Python: a 1-D float64 array of :data:`S_SIZE` (filter states, their discretised
     coefficients, the gust's start). The engine carries it between chunks; it is the block's
@@ -23,7 +23,7 @@ Block interface
       only the altitude: its field is frozen, a function of distance);
     - ``distance_ft`` (ft): the distance flown through the air since the start, ∫ V dt. The
       1−cosine gust is a function of it (MIL-F-8785C 3.7.3), and so is the turbulence: a frozen
-      field sampled every ``P_SPACING_FT`` of flight, sample j drawn from a counter keyed by j,
+      field sampled every ``AIRP.spacing_ft`` of flight, sample j drawn from a counter keyed by j,
       so a seed gives the same field whatever the chunking, threads, workers or speed;
     - ``out`` (float64, at least :data:`AIR_OUT_SIZE`): written, the disturbance to hold
       (zero-order) over the step [t_s, t_s + step_s):
@@ -31,10 +31,10 @@ Block interface
       ===========  =======================  ====================================================
       index        name                     meaning
       ===========  =======================  ====================================================
-      0, 1, 2      OUT_WIND_N/E/D_FPS       steady wind (with shear) in NED, ft/s (inertial)
-      3, 4, 5      OUT_GUST_U/V/W_FPS       air-mass velocity in body axes, ft/s: turbulence
+      0, 1, 2      OUT.wind_n/e/d_fps       steady wind (with shear) in NED, ft/s (inertial)
+      3, 4, 5      OUT.gust_u/v/w_fps       air-mass velocity in body axes, ft/s: turbulence
                                             plus the discrete gust
-      6, 7, 8      OUT_GUST_P/Q/R_RPS       turbulence rotation rates p_g, q_g, r_g, body, rad/s
+      6, 7, 8      OUT.gust_p/q/r_rps       turbulence rotation rates p_g, q_g, r_g, body, rad/s
       ===========  =======================  ====================================================
 
     The turbulence written is the field's last sample at or behind ``distance_ft``: the call
@@ -44,7 +44,7 @@ Block interface
     distances, carrying ``air_state`` across chunks: the state is what makes a call follow the
     one before.
 
-With everything off (``air_params[P_ON] == 0``, tested first) ``air_step`` zeroes ``out`` and
+With everything off (``air_params[AIRP.on] == 0``, tested first) ``air_step`` zeroes ``out`` and
 returns; an engine may also test that flag itself and skip the call.
 
 How the engine uses ``out`` (``docs/air.md``): the F-16 states stay relative to the steady air
@@ -69,14 +69,15 @@ from smigc.air.discretise import (
     square,
 )
 from smigc.air.layout import (  # noqa: F401  (re-exported: the air block's names)
+    AIR_OUT,
     AIR_OUT_SIZE,
+    AIR_PARAMS,
+    AIR_STATE,
+    AIRP,
+    AIRS,
     ALT_REFRESH_FLOOR_FT,
-    C_ANG,
-    C_G,
-    C_LIN,
-    C_ORDER,
-    C_PHI,
-    C_X,
+    CH,
+    CHAIN,
     CHAIN_P,
     CHAIN_STRIDE,
     CHAIN_U,
@@ -85,57 +86,8 @@ from smigc.air.layout import (  # noqa: F401  (re-exported: the air block's name
     DRAWS_MAX,
     GRID_SLACK,
     N_CHAINS,
-    OUT_GUST_P_RPS,
-    OUT_GUST_Q_RPS,
-    OUT_GUST_R_RPS,
-    OUT_GUST_U_FPS,
-    OUT_GUST_V_FPS,
-    OUT_GUST_W_FPS,
-    OUT_WIND_D_FPS,
-    OUT_WIND_E_FPS,
-    OUT_WIND_N_FPS,
-    P_GUST_AMPLITUDE_FPS,
-    P_GUST_DIR_X,
-    P_GUST_DIR_Y,
-    P_GUST_DIR_Z,
-    P_GUST_LENGTH_FT,
-    P_GUST_ON,
-    P_GUST_SHAPE,
-    P_GUST_START_S,
-    P_ON,
-    P_REFRESH_TOL,
-    P_SHEAR_CEILING_FT,
-    P_SHEAR_EXPONENT,
-    P_SHEAR_KIND,
-    P_SHEAR_REF_FT,
-    P_SHEAR_Z0_FT,
+    OUT,
     P_SIZE,
-    P_SPACING_FT,
-    P_STEP_S,
-    P_TURB_ANGULAR,
-    P_TURB_INTENSITY,
-    P_TURB_LENGTH_FT,
-    P_TURB_MODEL,
-    P_TURB_SEED,
-    P_TURB_SIGMA_FPS,
-    P_WIND_D_FPS,
-    P_WIND_E_FPS,
-    P_WIND_N_FPS,
-    P_WIND_ON,
-    P_WINGSPAN_FT,
-    S_ALT_FT,
-    S_CHAIN0,
-    S_FIELD,
-    S_FRESH,
-    S_GRID0_FT,
-    S_GRID_J,
-    S_GUST_STARTED,
-    S_GUST_X0_FT,
-    S_NEXT_FT,
-    S_REFRESHES,
-    S_SCRATCH,
-    S_SIGMA_LENGTH,
-    S_SIGMA_LENGTH_NOW,
     S_SIZE,
     START_CHANNEL_OFFSET,
     V_MIN_FPS,
@@ -176,27 +128,27 @@ def chain_orders(model_code: int, angular: bool) -> tuple[int, int, int, int]:
 @njit(cache=_CACHE)
 def shear_factor(params, altitude_ft):
     """W(h) / W_ref of the shear law at ``altitude_ft`` (ft above ground); 1 without shear."""
-    kind = params[P_SHEAR_KIND]
+    kind = params[AIRP.shear_kind]
     if kind == 0.0:
         return 1.0
-    h = min(altitude_ft, params[P_SHEAR_CEILING_FT])
+    h = min(altitude_ft, params[AIRP.shear_ceiling_ft])
     if kind == 1.0:
         if h <= 0.0:
             return 0.0
-        return (h / params[P_SHEAR_REF_FT]) ** params[P_SHEAR_EXPONENT]
-    z0 = params[P_SHEAR_Z0_FT]
+        return (h / params[AIRP.shear_ref_ft]) ** params[AIRP.shear_exponent]
+    z0 = params[AIRP.shear_z0_ft]
     if h <= z0:
         return 0.0
-    return math.log(h / z0) / math.log(params[P_SHEAR_REF_FT] / z0)
+    return math.log(h / z0) / math.log(params[AIRP.shear_ref_ft] / z0)
 
 
 @njit(cache=_CACHE)
 def wind_ned_fps(params, altitude_ft, out):
     """Steady wind (north, east, down) in ft/s at ``altitude_ft`` into ``out[0:3]``."""
     f = shear_factor(params, altitude_ft)
-    out[0] = params[P_WIND_N_FPS] * f
-    out[1] = params[P_WIND_E_FPS] * f
-    out[2] = params[P_WIND_D_FPS]
+    out[0] = params[AIRP.wind_n_fps] * f
+    out[1] = params[AIRP.wind_e_fps] * f
+    out[2] = params[AIRP.wind_d_fps]
 
 
 @njit(cache=_CACHE)
@@ -206,17 +158,17 @@ def wind_gradient_ned_per_s(params, altitude_ft, out):
     For an engine that wants the shear's inertial term: with states relative to the air, the
     wind's rate along the path, (dW/dh) ḣ, is an apparent acceleration −dW/dt.
     """
-    kind = params[P_SHEAR_KIND]
+    kind = params[AIRP.shear_kind]
     g = 0.0
     h = altitude_ft
-    if kind != 0.0 and h < params[P_SHEAR_CEILING_FT]:
+    if kind != 0.0 and h < params[AIRP.shear_ceiling_ft]:
         if kind == 1.0 and h > 0.0:
-            p = params[P_SHEAR_EXPONENT]
-            g = p * (h / params[P_SHEAR_REF_FT]) ** p / h
-        elif kind == 2.0 and h > params[P_SHEAR_Z0_FT]:
-            g = 1.0 / (h * math.log(params[P_SHEAR_REF_FT] / params[P_SHEAR_Z0_FT]))
-    out[0] = params[P_WIND_N_FPS] * g
-    out[1] = params[P_WIND_E_FPS] * g
+            p = params[AIRP.shear_exponent]
+            g = p * (h / params[AIRP.shear_ref_ft]) ** p / h
+        elif kind == 2.0 and h > params[AIRP.shear_z0_ft]:
+            g = 1.0 / (h * math.log(params[AIRP.shear_ref_ft] / params[AIRP.shear_z0_ft]))
+    out[0] = params[AIRP.wind_n_fps] * g
+    out[1] = params[AIRP.wind_e_fps] * g
     out[2] = 0.0
 
 
@@ -241,18 +193,18 @@ def gust_factor(shape_code, x_ft, length_ft):
 
 @njit(cache=_CACHE)
 def _gust(params, state, t_s, distance_ft, out):
-    if state[S_GUST_STARTED] == 0.0:
-        if t_s < params[P_GUST_START_S] - 1e-9 * params[P_STEP_S]:
+    if state[AIRS.gust_started] == 0.0:
+        if t_s < params[AIRP.gust_start_s] - 1e-9 * params[AIRP.step_s]:
             return
-        state[S_GUST_STARTED] = 1.0
-        state[S_GUST_X0_FT] = distance_ft
-    f = gust_factor(params[P_GUST_SHAPE], distance_ft - state[S_GUST_X0_FT], params[P_GUST_LENGTH_FT])
+        state[AIRS.gust_started] = 1.0
+        state[AIRS.gust_x0_ft] = distance_ft
+    f = gust_factor(params[AIRP.gust_shape], distance_ft - state[AIRS.gust_x0_ft], params[AIRP.gust_length_ft])
     if f == 0.0:
         return
-    a = params[P_GUST_AMPLITUDE_FPS] * f
-    out[OUT_GUST_U_FPS] += a * params[P_GUST_DIR_X]
-    out[OUT_GUST_V_FPS] += a * params[P_GUST_DIR_Y]
-    out[OUT_GUST_W_FPS] += a * params[P_GUST_DIR_Z]
+    a = params[AIRP.gust_amplitude_fps] * f
+    out[OUT.gust_u_fps] += a * params[AIRP.gust_dir]
+    out[OUT.gust_v_fps] += a * params[AIRP.gust_dir + 1]
+    out[OUT.gust_w_fps] += a * params[AIRP.gust_dir + 2]
 
 
 @njit(cache=_CACHE)
@@ -273,7 +225,7 @@ def _companion(num, den, order, gain, tau_s, A, B, c_lin):
 
 @njit(cache=_CACHE)
 def _store_chain(state, chain, n, A, B, c_lin, c_ang, dt, mats, a):
-    base = S_CHAIN0 + chain * CHAIN_STRIDE
+    base = AIRS.chains + chain * CHAIN_STRIDE
     Phi = mats[0]
     Qd = mats[1]
     G = mats[2]
@@ -286,10 +238,10 @@ def _store_chain(state, chain, n, A, B, c_lin, c_ang, dt, mats, a):
     cholesky_psd(Qd, n, G)
     for i in range(MAX_ORDER):
         for j in range(MAX_ORDER):
-            state[base + C_PHI + i * MAX_ORDER + j] = Phi[i, j]
-            state[base + C_G + i * MAX_ORDER + j] = G[i, j]
-        state[base + C_LIN + i] = c_lin[i]
-        state[base + C_ANG + i] = c_ang[i]
+            state[base + CH.phi + i * MAX_ORDER + j] = Phi[i, j]
+            state[base + CH.g + i * MAX_ORDER + j] = G[i, j]
+        state[base + CH.lin + i] = c_lin[i]
+        state[base + CH.ang + i] = c_ang[i]
 
 
 @njit(cache=_CACHE)
@@ -304,12 +256,12 @@ def filter_matrices(params, chain, airspeed_fps, altitude_ft, A, B, c_lin, c_ang
 def _sigma_length(params, altitude_ft, sl):
     """σ_u, σ_v, σ_w (ft/s) and L_u, L_v, L_w (ft) into ``sl``: the explicit ones, or
     MIL-HDBK-1797's at the altitude."""
-    if params[P_TURB_INTENSITY] == 0.0:
+    if params[AIRP.turb_intensity] == 0.0:
         for i in range(3):
-            sl[i] = params[P_TURB_SIGMA_FPS]
-            sl[3 + i] = params[P_TURB_LENGTH_FT]
+            sl[i] = params[AIRP.turb_sigma_fps]
+            sl[3 + i] = params[AIRP.turb_length_ft]
     else:
-        sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
+        sigma_length_fps_ft(altitude_ft, int(params[AIRP.turb_intensity]), int(params[AIRP.turb_model]), sl)
 
 
 @njit(cache=_CACHE)
@@ -320,10 +272,10 @@ def _filter_matrices(params, chain, airspeed_fps, A, B, c_lin, c_ang, sl):
     (rad/s), ∫_0^∞ Φ dω = σ², so the filter driven by unit white noise has |H(iω)|² = π Φ(ω).
     ``sl`` holds σ and L (:func:`_sigma_length`). Returns the order n (0 for a chain that is off).
     """
-    model = params[P_TURB_MODEL]
-    angular = params[P_TURB_ANGULAR] != 0.0
+    model = params[AIRP.turb_model]
+    angular = params[AIRP.turb_angular] != 0.0
     V = max(airspeed_fps, V_MIN_FPS)
-    b = params[P_WINGSPAN_FT]
+    b = params[AIRP.wingspan_ft]
     for i in range(MAX_ORDER):
         c_lin[i] = 0.0
         c_ang[i] = 0.0
@@ -397,17 +349,17 @@ def refresh(params, state, altitude_ft):
     sl = stack_array(6)
     A = mats[0]
     B, c_lin, c_ang = vecs[0], vecs[1], vecs[2]
-    spacing_ft = params[P_SPACING_FT]
+    spacing_ft = params[AIRP.spacing_ft]
     _sigma_length(params, altitude_ft, sl)
     for chain in range(N_CHAINS):
         n = _filter_matrices(params, chain, DISTANCE_SPEED, A, B, c_lin, c_ang, sl)
-        state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER] = n
+        state[AIRS.chains + chain * CHAIN_STRIDE + CH.order] = n
         if n > 0:
             _store_chain(state, chain, n, A, B, c_lin, c_ang, spacing_ft, mats[1:], a)
     for i in range(6):
-        state[S_SIGMA_LENGTH + i] = sl[i]
-    state[S_ALT_FT] = altitude_ft
-    state[S_REFRESHES] += 1.0
+        state[AIRS.sigma_length + i] = sl[i]
+    state[AIRS.alt_ft] = altitude_ft
+    state[AIRS.refreshes] += 1.0
 
 
 @njit(cache=_CACHE, **INLINE)
@@ -416,10 +368,10 @@ def _load_chain(state, base, n, Phi, Q):
     factor G) into the leading n×n blocks of ``Phi`` and ``Q``."""
     for i in range(n):
         for j in range(n):
-            Phi[i, j] = state[base + C_PHI + i * MAX_ORDER + j]
+            Phi[i, j] = state[base + CH.phi + i * MAX_ORDER + j]
             acc = 0.0
             for m in range(n):
-                acc += state[base + C_G + i * MAX_ORDER + m] * state[base + C_G + j * MAX_ORDER + m]
+                acc += state[base + CH.g + i * MAX_ORDER + m] * state[base + CH.g + j * MAX_ORDER + m]
             Q[i, j] = acc
 
 
@@ -432,11 +384,11 @@ def _stationary_start(params, state):
     Z = stack_array(_MAT).reshape((MAX_ORDER, MAX_ORDER))
     Gs = _zeroed(stack_array(_MAT)).reshape((MAX_ORDER, MAX_ORDER))
     draws = stack_array(_START_DRAWS)
-    _draws(np.int64(params[P_TURB_SEED]), 0, START_CHANNEL_OFFSET, state, draws)
+    _draws(np.int64(params[AIRP.turb_seed]), 0, START_CHANNEL_OFFSET, state, draws)
     j0 = 0
     for chain in range(N_CHAINS):
-        base = S_CHAIN0 + chain * CHAIN_STRIDE
-        n = int(state[base + C_ORDER])
+        base = AIRS.chains + chain * CHAIN_STRIDE
+        n = int(state[base + CH.order])
         _load_chain(state, base, n, F, P)
         for _ in range(80):
             add_congruence(F, P, n, W, Z)
@@ -452,7 +404,7 @@ def _stationary_start(params, state):
             acc = 0.0
             for j in range(i + 1):
                 acc += Gs[i, j] * draws[j0 + j]
-            state[base + C_X + i] = acc
+            state[base + CH.x + i] = acc
         j0 += n
 
 
@@ -466,7 +418,7 @@ def _draws(seed, k, channel0, state, out):
     """
     total = 0
     for chain in range(N_CHAINS):
-        total += int(state[S_CHAIN0 + chain * CHAIN_STRIDE + C_ORDER])
+        total += int(state[AIRS.chains + chain * CHAIN_STRIDE + CH.order])
     key = draw_key(seed, k, channel0)
     for j in range(total):
         out[j] = stream_normal(key, j)
@@ -482,12 +434,12 @@ def _refresh_needed(params, state, altitude_ft):
     costs a few comparisons a call, inlined into the block. The airspeed never refreshes
     them: the filters are stepped in distance. A tolerance of 0 refreshes at every call.
     """
-    tol = params[P_REFRESH_TOL]
+    tol = params[AIRP.refresh_tol]
     if tol == 0.0:
         return True
-    if params[P_TURB_INTENSITY] == 0.0:
+    if params[AIRP.turb_intensity] == 0.0:
         return False
-    h0 = state[S_ALT_FT]
+    h0 = state[AIRS.alt_ft]
     if abs(altitude_ft - h0) < tol * max(h0, ALT_REFRESH_FLOOR_FT):
         return False
     return _sigma_length_moved(params, state, altitude_ft)
@@ -497,12 +449,12 @@ def _refresh_needed(params, state, altitude_ft):
 def _sigma_length_moved(params, state, altitude_ft):
     """σ and L at ``altitude_ft`` (recorded as the altitude last compared): whether any moved
     by the refresh tolerance from those of the coefficients."""
-    tol = params[P_REFRESH_TOL]
-    state[S_ALT_FT] = altitude_ft
-    sl = state[S_SIGMA_LENGTH_NOW : S_SIGMA_LENGTH_NOW + 6]
-    sigma_length_fps_ft(altitude_ft, int(params[P_TURB_INTENSITY]), int(params[P_TURB_MODEL]), sl)
+    tol = params[AIRP.refresh_tol]
+    state[AIRS.alt_ft] = altitude_ft
+    sl = state[AIRS.sigma_length_now : AIRS.sigma_length_now + 6]
+    sigma_length_fps_ft(altitude_ft, int(params[AIRP.turb_intensity]), int(params[AIRP.turb_model]), sl)
     for i in range(6):
-        cached = state[S_SIGMA_LENGTH + i]
+        cached = state[AIRS.sigma_length + i]
         if abs(sl[i] - cached) >= tol * max(cached, 1e-3):
             return True
     return False
@@ -515,88 +467,88 @@ def _turbulence(params, state, altitude_ft, distance_ft, out):
     The field's outputs are recomputed once, after whatever changed the states (the stationary
     start, the advances) or the output rows (a refresh of σ and L)."""
     changed = False
-    if state[S_FRESH] != 0.0:
+    if state[AIRS.fresh] != 0.0:
         refresh(params, state, altitude_ft)
         _stationary_start(params, state)
-        state[S_GRID0_FT] = distance_ft
-        state[S_GRID_J] = 0.0
-        state[S_NEXT_FT] = distance_ft + (1.0 - GRID_SLACK) * params[P_SPACING_FT]
-        state[S_FRESH] = 0.0
+        state[AIRS.grid0_ft] = distance_ft
+        state[AIRS.grid_j] = 0.0
+        state[AIRS.next_ft] = distance_ft + (1.0 - GRID_SLACK) * params[AIRP.spacing_ft]
+        state[AIRS.fresh] = 0.0
         changed = True
     elif _refresh_needed(params, state, altitude_ft):
         refresh(params, state, altitude_ft)
         changed = True
-    following = state[S_NEXT_FT]
+    following = state[AIRS.next_ft]
     if distance_ft >= following:
-        spacing, grid0 = params[P_SPACING_FT], state[S_GRID0_FT]
-        j = state[S_GRID_J]
-        seed = np.int64(params[P_TURB_SEED])
+        spacing, grid0 = params[AIRP.spacing_ft], state[AIRS.grid0_ft]
+        j = state[AIRS.grid_j]
+        seed = np.int64(params[AIRP.turb_seed])
         while distance_ft >= following:
             j += 1.0
             _advance(seed, np.int64(j), state)
             following = grid0 + (j + 1.0 - GRID_SLACK) * spacing
-        state[S_GRID_J] = j
-        state[S_NEXT_FT] = following
+        state[AIRS.grid_j] = j
+        state[AIRS.next_ft] = following
         changed = True
     if changed:
         _field(state)
-    out[OUT_GUST_U_FPS] = state[S_FIELD]
-    out[OUT_GUST_V_FPS] = state[S_FIELD + 1]
-    out[OUT_GUST_W_FPS] = state[S_FIELD + 2]
-    out[OUT_GUST_P_RPS] = state[S_FIELD + 3]
-    out[OUT_GUST_Q_RPS] = state[S_FIELD + 4]
-    out[OUT_GUST_R_RPS] = state[S_FIELD + 5]
+    out[OUT.gust_u_fps] = state[AIRS.field]
+    out[OUT.gust_v_fps] = state[AIRS.field + 1]
+    out[OUT.gust_w_fps] = state[AIRS.field + 2]
+    out[OUT.gust_p_rps] = state[AIRS.field + 3]
+    out[OUT.gust_q_rps] = state[AIRS.field + 4]
+    out[OUT.gust_r_rps] = state[AIRS.field + 5]
 
 
 @njit(cache=_CACHE, **INLINE)
 def _field(state):
-    """The turbulence of the filter states into ``state[S_FIELD:S_FIELD + 6]``: each chain's
+    """The turbulence of the filter states into ``state[AIRS.field:AIRS.field + 6]``: each chain's
     output rows (4-wide, zero-padded) times its state."""
     for chain in range(N_CHAINS):
-        base = S_CHAIN0 + chain * CHAIN_STRIDE
-        if state[base + C_ORDER] == 0.0:
+        base = AIRS.chains + chain * CHAIN_STRIDE
+        if state[base + CH.order] == 0.0:
             continue
         lin = (
-            state[base + C_LIN] * state[base + C_X]
-            + state[base + C_LIN + 1] * state[base + C_X + 1]
-            + state[base + C_LIN + 2] * state[base + C_X + 2]
-            + state[base + C_LIN + 3] * state[base + C_X + 3]
+            state[base + CH.lin] * state[base + CH.x]
+            + state[base + CH.lin + 1] * state[base + CH.x + 1]
+            + state[base + CH.lin + 2] * state[base + CH.x + 2]
+            + state[base + CH.lin + 3] * state[base + CH.x + 3]
         )
         ang = (
-            state[base + C_ANG] * state[base + C_X]
-            + state[base + C_ANG + 1] * state[base + C_X + 1]
-            + state[base + C_ANG + 2] * state[base + C_X + 2]
-            + state[base + C_ANG + 3] * state[base + C_X + 3]
+            state[base + CH.ang] * state[base + CH.x]
+            + state[base + CH.ang + 1] * state[base + CH.x + 1]
+            + state[base + CH.ang + 2] * state[base + CH.x + 2]
+            + state[base + CH.ang + 3] * state[base + CH.x + 3]
         )
         if chain == CHAIN_U:
-            state[S_FIELD] = lin
+            state[AIRS.field] = lin
         elif chain == CHAIN_V:
-            state[S_FIELD + 1] = lin
-            state[S_FIELD + 5] = ang
+            state[AIRS.field + 1] = lin
+            state[AIRS.field + 5] = ang
         elif chain == CHAIN_W:
-            state[S_FIELD + 2] = lin
-            state[S_FIELD + 4] = ang
+            state[AIRS.field + 2] = lin
+            state[AIRS.field + 4] = ang
         else:
-            state[S_FIELD + 3] = lin
+            state[AIRS.field + 3] = lin
 
 
 @njit(cache=_CACHE, **INLINE)
 def _advance(seed, j, state):
     """Every chain's filter state from field sample j - 1 to sample j: x ← Φ x + G e_j, the
     draws e_j those of sample j (:func:`_draws` at channel 0, into the state's scratch)."""
-    e = S_SCRATCH
-    _draws(seed, j, 0, state, state[S_SCRATCH : S_SCRATCH + DRAWS_MAX])
+    e = AIRS.scratch
+    _draws(seed, j, 0, state, state[AIRS.scratch : AIRS.scratch + DRAWS_MAX])
     j0 = 0
-    xn = S_SCRATCH + DRAWS_MAX
+    xn = AIRS.scratch + DRAWS_MAX
     for chain in range(N_CHAINS):
-        base = S_CHAIN0 + chain * CHAIN_STRIDE
-        n = int(state[base + C_ORDER])
+        base = AIRS.chains + chain * CHAIN_STRIDE
+        n = int(state[base + CH.order])
         # 4-wide inner products over all 4 rows: the zero padding of Φ and G beyond the order n
         # keeps the padded states at zero, and the loops have constant bounds (no branches).
-        x0 = state[base + C_X]
-        x1 = state[base + C_X + 1]
-        x2 = state[base + C_X + 2]
-        x3 = state[base + C_X + 3]
+        x0 = state[base + CH.x]
+        x1 = state[base + CH.x + 1]
+        x2 = state[base + CH.x + 2]
+        x3 = state[base + CH.x + 3]
         e0 = state[e + j0]
         e1 = state[e + j0 + 1]
         e2 = state[e + j0 + 2]
@@ -604,17 +556,17 @@ def _advance(seed, j, state):
         for i in range(MAX_ORDER):
             row = base + i * MAX_ORDER
             state[xn + i] = (
-                state[row + C_PHI] * x0
-                + state[row + C_PHI + 1] * x1
-                + state[row + C_PHI + 2] * x2
-                + state[row + C_PHI + 3] * x3
-                + state[row + C_G] * e0
-                + state[row + C_G + 1] * e1
-                + state[row + C_G + 2] * e2
-                + state[row + C_G + 3] * e3
+                state[row + CH.phi] * x0
+                + state[row + CH.phi + 1] * x1
+                + state[row + CH.phi + 2] * x2
+                + state[row + CH.phi + 3] * x3
+                + state[row + CH.g] * e0
+                + state[row + CH.g + 1] * e1
+                + state[row + CH.g + 2] * e2
+                + state[row + CH.g + 3] * e3
             )
         for i in range(MAX_ORDER):
-            state[base + C_X + i] = state[xn + i]
+            state[base + CH.x + i] = state[xn + i]
         j0 += n
 
 
@@ -651,13 +603,13 @@ def _air_step(air_params, air_state, t_s, altitude_ft, distance_ft, out):
     is then one call, not a call of a call: ~7 ns a block call)."""
     for i in range(AIR_OUT_SIZE):
         out[i] = 0.0
-    if air_params[P_ON] == 0.0:
+    if air_params[AIRP.on] == 0.0:
         return
-    if air_params[P_WIND_ON] != 0.0:
+    if air_params[AIRP.wind_on] != 0.0:
         wind_ned_fps(air_params, altitude_ft, out)
-    if air_params[P_TURB_MODEL] != 0.0:
+    if air_params[AIRP.turb_model] != 0.0:
         _turbulence(air_params, air_state, altitude_ft, distance_ft, out)
-    if air_params[P_GUST_ON] != 0.0:
+    if air_params[AIRP.gust_on] != 0.0:
         _gust(air_params, air_state, t_s, distance_ft, out)
 
 
@@ -675,7 +627,7 @@ def air_sequence(air_params, air_state, k0, k1, altitude_ft, airspeed_fps, out_s
 
     The distance flown is ``airspeed_fps * t``. ``out_seq`` has shape (k1 - k0, >= AIR_OUT_SIZE).
     """
-    dt = air_params[P_STEP_S]
+    dt = air_params[AIRP.step_s]
     out = np.empty(AIR_OUT_SIZE)
     for k in range(k0, k1):
         t = k * dt

@@ -5,15 +5,16 @@ range keeper -> actuators -> plant + target -> RK4. A law is a first-class compi
 function (:data:`smigc.laws.interface.LAW_FUNCTION`), so this one compiled loop flies
 every law, and a new law compiles only its own step.
 
-Arrays (model units; :mod:`smigc.sim` packs them):
+Arrays (model units; :mod:`smigc.sim` packs them), each declared by name and unit in
+:mod:`smigc.engine.layout` from the blocks' own layouts (:mod:`smigc.layouts`):
 
-* ``S`` (``S_SIZE``): the chaser's 13 model states, surface positions (elevator, aileron,
-  rudder, deg), the target (north ft, east ft, altitude ft, heading rad);
-* ``C`` (``C_SIZE``): the loop's own state (the last throttle command);
-* ``P`` (``P_SIZE``, indices ``P_*``): step, stop limits, target, range keeper
-  (``P_RD``..), model error (``P_AERO_SCALE``..) and sensors (``P_SENSORS``..);
+* ``S`` (:data:`STATE`): the chaser's 13 model states, surface positions, the target;
+* ``C`` (:data:`LOOP_STATE`): the loop's own state (throttle, commands held between samples);
+* ``P`` (:data:`PARAMS`): step, stop limits, the target's, range keeper's, metrics' and
+  sensors' blocks, model error;
 * ``LP``, ``LS``: the law's parameters and state (the law's own layout);
-* ``M`` (``M_SIZE``): online metrics; ``hist`` (rows, ``H_SIZE``): one row per step.
+* ``AP``, ``AS``: the air block's (:mod:`smigc.air.layout`);
+* ``M`` (:data:`METRICS`): online metrics; ``hist`` (rows, :data:`HISTORY`): one row per step.
 
 Fixed-step RK4, integer step counting (t = k dt), the law sampled at the step start and
 its command held (zero-order hold) over the step.

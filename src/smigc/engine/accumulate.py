@@ -8,106 +8,131 @@ import math
 import numpy as np
 from numba import njit
 
-from smigc.engine.layout import (
-    M_FINAL_LOS,
-    M_FINAL_RANGE,
-    M_INITIAL_LOS,
-    M_LAST_BAD_LOS02,
-    M_LAST_BAD_LOS1,
-    M_LAST_BAD_LOS5,
-    M_LAST_BAD_RANGE,
-    M_LATE_REVERSALS,
-    M_MAX_ABS_BETA,
-    M_MAX_ALPHA,
-    M_MAX_LATE_LOS,
-    M_MAX_LOAD,
-    M_MIN_ALPHA,
-    M_MIN_LOAD,
-    M_MIN_RANGE,
-    M_PREV_EL,
-    M_REVERSALS,
-    M_ROWS,
-    M_SIGN_EL,
-    M_STATUS,
-    M_STEPS_AT_LIMIT,
-    M_STOP_LOS,
-    M_STOP_TIME,
-    P_CHATTER_START,
-    P_DT,
-    P_RD,
-    P_REV_RATE,
-    POSITION_LIMITS,
-    STATUS_RUNNING,
-)
+from smigc.f16.actuators import POSITION_LIMIT_DEG
 from smigc.laws.observation import OBS
+from smigc.layouts import Layout, Slot
+from smigc.status import RUNNING
 
 _CACHE = True
+
+PARAMS = Layout(
+    "MetricParams",
+    (
+        Slot("late_window_start_s", "s", "start of the late window (reversals and LOS error after it)"),
+        Slot("reversal_deadband_dps", "deg/s", "a command change slower than this is no reversal"),
+    ),
+    "the metrics' parameters",
+)
+MP = PARAMS.index
+
+METRICS = Layout(
+    "Metrics",
+    (
+        Slot("last_bad_los5_s", "s", "last time the LOS error was 5 deg or more (-1: never)"),
+        Slot("last_bad_los1_s", "s", "last time the LOS error was 1 deg or more (-1: never)"),
+        Slot("last_bad_range_s", "s", "last time the range was more than 10 m from R_d (-1: never)"),
+        Slot("min_range_ft", "ft", "smallest range recorded"),
+        Slot("max_alpha_rad", "rad", "largest angle of attack"),
+        Slot("min_alpha_rad", "rad", "smallest angle of attack"),
+        Slot("max_abs_beta_rad", "rad", "largest |sideslip|"),
+        Slot("max_load_g", "g", "largest load factor"),
+        Slot("min_load_g", "g", "smallest load factor"),
+        Slot("steps_at_limit", "-", "steps with a surface command at its position limit"),
+        Slot("reversals", "-", "surface command reversals"),
+        Slot("late_reversals", "-", "reversals in the late window"),
+        Slot("rows", "-", "steps recorded"),
+        Slot("status", "-", "the run's status code (smigc.status)"),
+        Slot("initial_los_rad", "rad", "LOS error at the first step"),
+        Slot("max_late_los_rad", "rad", "largest LOS error in the late window"),
+        Slot("final_los_rad", "rad", "LOS error at the last recorded step"),
+        Slot("final_range_ft", "ft", "range at the last recorded step"),
+        Slot("stop_time_s", "s", "time of the stop (NaN: none)"),
+        Slot("command_sign", "-", "sign of each surface command's last change (elevator, aileron, rudder)", 3),
+        Slot("previous_command_deg", "deg", "each surface command at the previous step", 3),
+        Slot("last_bad_los02_s", "s", "last time the LOS error was 0.2 deg or more (-1: never)"),
+        Slot("stop_los_rad", "rad", "LOS error at the stop (NaN: none)"),
+        Slot(
+            "law_code",
+            "-",
+            "0, or after a LAW_ERROR stop the code the law returned (NaN: its step raised)",
+        ),
+        Slot(
+            "law_raise",
+            "-",
+            "0 unless set before a flight: the law's exception leaves the loop (for the replay of "
+            ":func:`smigc.sim.law_error_detail`, which reads it)",
+        ),
+    ),
+    "the online metrics (:func:`smigc.engine.metrics.metrics_from_accumulators` names them in SI)",
+)
+MET = METRICS.index
 
 
 @njit(cache=_CACHE)
 def init_metrics(M):
     """Reset the online metrics."""
     M[:] = 0.0
-    M[M_LAST_BAD_LOS5] = -1.0
-    M[M_LAST_BAD_LOS1] = -1.0
-    M[M_LAST_BAD_LOS02] = -1.0
-    M[M_LAST_BAD_RANGE] = -1.0
-    M[M_MIN_RANGE] = np.inf
-    M[M_MAX_ALPHA] = -np.inf
-    M[M_MIN_ALPHA] = np.inf
-    M[M_MAX_LOAD] = -np.inf
-    M[M_MIN_LOAD] = np.inf
-    M[M_MAX_ABS_BETA] = 0.0
-    M[M_STATUS] = STATUS_RUNNING
-    M[M_STOP_TIME] = np.nan
-    M[M_STOP_LOS] = np.nan
+    M[MET.last_bad_los5_s] = -1.0
+    M[MET.last_bad_los1_s] = -1.0
+    M[MET.last_bad_los02_s] = -1.0
+    M[MET.last_bad_range_s] = -1.0
+    M[MET.min_range_ft] = np.inf
+    M[MET.max_alpha_rad] = -np.inf
+    M[MET.min_alpha_rad] = np.inf
+    M[MET.max_load_g] = -np.inf
+    M[MET.min_load_g] = np.inf
+    M[MET.max_abs_beta_rad] = 0.0
+    M[MET.status] = RUNNING
+    M[MET.stop_time_s] = np.nan
+    M[MET.stop_los_rad] = np.nan
 
 
 @njit(cache=_CACHE)
-def update_metrics(M, t, truth, S, cmd, P):
-    """Fold one recorded step into the online metrics; ``cmd`` are the surface commands (deg)."""
+def update_metrics(M, t, truth, S, cmd, MPV, desired_range_ft, dt):
+    """Fold one recorded step into the online metrics ``M`` (:data:`METRICS`); ``cmd`` are the
+    surface commands (deg), ``MPV`` the metrics' parameters (:data:`PARAMS`), ``dt`` the step (s)."""
     d2r = math.pi / 180.0
     los = truth[OBS.los_error_rad]
     rng = truth[OBS.range_ft]
     load = truth[OBS.load_factor_g]
     if los >= 5.0 * d2r:
-        M[M_LAST_BAD_LOS5] = t
+        M[MET.last_bad_los5_s] = t
     if los >= 1.0 * d2r:
-        M[M_LAST_BAD_LOS1] = t
+        M[MET.last_bad_los1_s] = t
     if los >= 0.2 * d2r:
-        M[M_LAST_BAD_LOS02] = t
-    if abs(rng - P[P_RD]) > 10.0 / 0.3048:
-        M[M_LAST_BAD_RANGE] = t
-    M[M_MIN_RANGE] = min(M[M_MIN_RANGE], rng)
-    M[M_MAX_ALPHA] = max(M[M_MAX_ALPHA], S[1])
-    M[M_MIN_ALPHA] = min(M[M_MIN_ALPHA], S[1])
-    M[M_MAX_ABS_BETA] = max(M[M_MAX_ABS_BETA], abs(S[2]))
-    M[M_MAX_LOAD] = max(M[M_MAX_LOAD], load)
-    M[M_MIN_LOAD] = min(M[M_MIN_LOAD], load)
+        M[MET.last_bad_los02_s] = t
+    if abs(rng - desired_range_ft) > 10.0 / 0.3048:
+        M[MET.last_bad_range_s] = t
+    M[MET.min_range_ft] = min(M[MET.min_range_ft], rng)
+    M[MET.max_alpha_rad] = max(M[MET.max_alpha_rad], S[1])
+    M[MET.min_alpha_rad] = min(M[MET.min_alpha_rad], S[1])
+    M[MET.max_abs_beta_rad] = max(M[MET.max_abs_beta_rad], abs(S[2]))
+    M[MET.max_load_g] = max(M[MET.max_load_g], load)
+    M[MET.min_load_g] = min(M[MET.min_load_g], load)
     at_limit = False
     for i in range(3):
-        if abs(cmd[i]) >= POSITION_LIMITS[i] - 1e-9:
+        if abs(cmd[i]) >= POSITION_LIMIT_DEG[i] - 1e-9:
             at_limit = True
     if at_limit:
-        M[M_STEPS_AT_LIMIT] += 1.0
-    late = t >= P[P_CHATTER_START]
+        M[MET.steps_at_limit] += 1.0
+    late = t >= MPV[MP.late_window_start_s]
     if late:
-        M[M_MAX_LATE_LOS] = max(M[M_MAX_LATE_LOS], los)
-    if M[M_ROWS] == 0:
-        M[M_INITIAL_LOS] = los
+        M[MET.max_late_los_rad] = max(M[MET.max_late_los_rad], los)
+    if M[MET.rows] == 0:
+        M[MET.initial_los_rad] = los
     else:
-        threshold = P[P_REV_RATE] * P[P_DT]
+        threshold = MPV[MP.reversal_deadband_dps] * dt
         for i in range(3):
-            d = cmd[i] - M[M_PREV_EL + i]
+            d = cmd[i] - M[MET.previous_command_deg + i]
             if abs(d) > threshold:
                 s = 1.0 if d > 0.0 else -1.0
-                if M[M_SIGN_EL + i] != 0.0 and s != M[M_SIGN_EL + i]:
-                    M[M_REVERSALS] += 1.0
+                if M[MET.command_sign + i] != 0.0 and s != M[MET.command_sign + i]:
+                    M[MET.reversals] += 1.0
                     if late:
-                        M[M_LATE_REVERSALS] += 1.0
-                M[M_SIGN_EL + i] = s
+                        M[MET.late_reversals] += 1.0
+                M[MET.command_sign + i] = s
     for i in range(3):
-        M[M_PREV_EL + i] = cmd[i]
-    M[M_FINAL_LOS] = los
-    M[M_FINAL_RANGE] = rng
-    M[M_ROWS] += 1.0
+        M[MET.previous_command_deg + i] = cmd[i]
+    M[MET.final_los_rad] = los
+    M[MET.final_range_ft] = rng
+    M[MET.rows] += 1.0

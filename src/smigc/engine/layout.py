@@ -1,211 +1,201 @@
-"""The engine's vectors and their indices (model units): the chaser's and the target's state ``S``,
-the parameters ``P``, the loop's own state ``C``, the history row ``H``, the online metrics ``M``
-and the loop's scratch ``W``; the status codes the loop records."""
+"""The engine's vectors, assembled from the blocks' declared layouts (:mod:`smigc.layouts`).
+
+* ``S`` (:data:`STATE`): the chaser's 13 model states, its surface positions, the target's state;
+* ``P`` (:data:`PARAMS`): the loop's own parameters, then the target's, the range keeper's, the
+  metrics' and the sensors' blocks;
+* ``C`` (:data:`LOOP_STATE`): what the loop holds between steps;
+* ``hist`` rows (:data:`HISTORY`): the recorded channels, the air block's outputs, the law's
+  diagnostics; each slot names its public channel (:data:`smigc.result.CHANNELS`);
+* ``M`` (:data:`METRICS`, :mod:`smigc.engine.accumulate`): the online metrics;
+* ``W`` (:data:`SCRATCH`): the loop's scratch.
+
+Compiled code reads them by name (``P[PAR.dt_s]``, ``S[ST.target_heading_rad]``) and takes views
+by a slot's first index and end (``W[SCR.air : SCR_END.air]``); every index is the declaration's.
+Model units (ft, rad, s) inside; the slot names say which.
+"""
 
 from __future__ import annotations
 
 from smigc import status as st
-from smigc.air.kernels import AIR_OUT_SIZE
-from smigc.engine import sensors
+from smigc import units
+from smigc.air.layout import AIR_OUT
+from smigc.engine import accumulate, sensors, targets
 from smigc.f16 import kernels
+from smigc.f16 import model as f16_model
 from smigc.f16.actuators import POSITION_LIMIT_DEG, RATE_LIMIT_DPS
+from smigc.laws import range_keeper
 from smigc.laws.interface import DIAG_SIZE
 from smigc.laws.observation import OBS_SIZE
+from smigc.layouts import Layout, Slot
 
-S_SIZE = 20
+SURFACES = Layout(
+    "Surfaces",
+    (
+        Slot("elevator_deg", "deg", "elevator position"),
+        Slot("aileron_deg", "deg", "aileron position"),
+        Slot("rudder_deg", "deg", "rudder position"),
+    ),
+    "the surface actuators' positions",
+)
 
-S_SURF = 13
+STATE = Layout(
+    "EngineState",
+    (
+        Slot.of("chaser", f16_model.STATE),
+        Slot.of("surfaces", SURFACES),
+        Slot.of("target", targets.STATE),
+    ),
+    "the engagement's state: chaser, surfaces, target",
+)
+ST = STATE.index
+ST_END = STATE.end
+S_SIZE = STATE.size
+CHASER_SIZE = f16_model.STATE.size
 
-S_TGT = 16
+PARAMS = Layout(
+    "EngineParams",
+    (
+        Slot("dt_s", "s", "integration step"),
+        Slot("xcg", "-", "centre of gravity, fraction of the mean chord"),
+        Slot("actuators", "-", "1: surfaces follow first-order actuators, 0: their commands"),
+        Slot.of("target", targets.PARAMS),
+        Slot.of("range_keeper", range_keeper.PARAMS),
+        Slot("alpha_max_rad", "rad", "stop: angle of attack above"),
+        Slot("alpha_min_rad", "rad", "stop: angle of attack below"),
+        Slot("beta_max_rad", "rad", "stop: |sideslip| above"),
+        Slot("min_speed_fps", "ft/s", "stop: airspeed below"),
+        Slot.of("metrics", accumulate.PARAMS),
+        Slot("collision_range_ft", "ft", "stop: closest approach over a step below"),
+        Slot("n_steps", "-", "steps of the run (step n_steps only records)"),
+        Slot("aero_scale", "-", "model error of the flown aircraft: aerodynamic coefficients"),
+        Slot("control_scale", "-", "model error: control derivatives"),
+        Slot("mass_scale", "-", "model error: mass"),
+        Slot("inertia_scale", "-", "model error: inertias"),
+        Slot("latency_steps", "-", "the law sees the observation of this many steps ago"),
+        Slot("sample_steps", "-", "the law runs every this many steps, its commands held between"),
+        Slot("air_steps", "-", "the air block runs every this many steps, its output held between"),
+        Slot.of("sensors", sensors.PARAMS),
+    ),
+    "the engagement's parameters. The plant flies the model perturbed by the scales (the law "
+    "assumes the nominal model); the air block's filters are discretised at air_steps steps",
+)
+PAR = PARAMS.index
+PAR_END = PARAMS.end
+P_SIZE = PARAMS.size
 
-(
-    P_DT,
-    P_XCG,
-    P_ACTUATORS,
-    P_TGT_SPEED,
-    P_TGT_GAMMA,
-    P_TGT_KIND,
-    P_TGT_RATE,
-    P_TGT_START,
-    P_TGT_PERIOD,
-    P_RD,
-    P_KR,
-    P_KV,
-    P_AD,
-    P_DVMIN,
-    P_DVMAX,
-    P_ALPHA_MAX,
-    P_ALPHA_MIN,
-    P_BETA_MAX,
-    P_VMIN,
-    P_CHATTER_START,
-    P_COLLISION,
-    P_REV_RATE,
-    P_N_STEPS,
-    P_AERO_SCALE,
-    P_CONTROL_SCALE,
-    P_MASS_SCALE,
-    P_INERTIA_SCALE,
-    P_LATENCY_STEPS,
-    P_SAMPLE_STEPS,
-    P_AIR_STEPS,
-    P_SENSORS,
-) = range(31)
+LOOP_STATE = Layout(
+    "LoopState",
+    (
+        Slot("throttle", "-", "throttle command held between law samples (0..1)"),
+        Slot("distance_ft", "ft", "distance flown through the air (for discrete gusts)"),
+        Slot("command_deg", "deg", "the law's last command (aileron, elevator, rudder)", 3),
+        Slot("diag", "-", "the law's last diagnostics (the law's own units)", DIAG_SIZE),
+        Slot("ring", "-", "ring of the last latency_steps + 1 observations (see loop_state_size)", 0),
+    ),
+    "the loop's own state, held between steps",
+)
+LOOP = LOOP_STATE.index
+LOOP_END = LOOP_STATE.end
 
-P_SIZE = P_SENSORS + sensors.N_SENSOR_PARAMS
-"""The plant flies the model perturbed by P_AERO_SCALE .. P_INERTIA_SCALE (the law assumes
-the nominal model); P_SENSORS .. are the sensor block's parameters (:mod:`smigc.engine.sensors`);
-the law sees the observation of P_LATENCY_STEPS steps ago and runs every P_SAMPLE_STEPS steps,
-its commands (and the throttle) held in between; the disturbance block runs every
-P_AIR_STEPS steps (its filters discretised at that interval), its output held in between."""
+_FT, _R2D = units.FT_TO_M, units.DEG_PER_RAD
 
-P_NOISE_SEED = P_SENSORS + sensors.SEED
 
-P_NOISE_SPEED = P_SENSORS + sensors.SPEED
+def _channel(name: str, unit: str, doc: str, channel: str, channel_unit: str, scale: float) -> Slot:
+    return Slot(name, unit, doc, channel=channel, channel_unit=channel_unit, scale=scale)
 
-P_NOISE_AB = P_SENSORS + sensors.ALPHA_BETA
 
-P_NOISE_ATT = P_SENSORS + sensors.ATTITUDE
+HISTORY = Layout(
+    "History",
+    (
+        _channel("time_s", "s", "time since the start", "time_s", "s", 1.0),
+        _channel("north_ft", "ft", "chaser north", "north_m", "m", _FT),
+        _channel("east_ft", "ft", "chaser east", "east_m", "m", _FT),
+        _channel("altitude_ft", "ft", "chaser altitude", "altitude_m", "m", _FT),
+        _channel("target_north_ft", "ft", "target north", "target_north_m", "m", _FT),
+        _channel("target_east_ft", "ft", "target east", "target_east_m", "m", _FT),
+        _channel("target_altitude_ft", "ft", "target altitude", "target_altitude_m", "m", _FT),
+        _channel("target_heading_rad", "rad", "target heading", "target_heading_deg", "deg", _R2D),
+        _channel("speed_fps", "ft/s", "true airspeed", "speed_mps", "m/s", _FT),
+        _channel("ground_speed_fps", "ft/s", "horizontal ground speed", "ground_speed_mps", "m/s", _FT),
+        _channel("range_ft", "ft", "range to the target", "range_m", "m", _FT),
+        _channel("los_error_rad", "rad", "angle between velocity and LOS", "los_error_deg", "deg", _R2D),
+        _channel("alpha_rad", "rad", "angle of attack", "alpha_deg", "deg", _R2D),
+        _channel("beta_rad", "rad", "sideslip", "beta_deg", "deg", _R2D),
+        _channel("roll_rad", "rad", "Euler roll", "roll_deg", "deg", _R2D),
+        _channel("pitch_rad", "rad", "Euler pitch", "pitch_deg", "deg", _R2D),
+        _channel("yaw_rad", "rad", "Euler yaw", "yaw_deg", "deg", _R2D),
+        _channel("bank_rad", "rad", "wind-axis bank mu", "bank_deg", "deg", _R2D),
+        _channel("gamma_rad", "rad", "flight-path angle", "gamma_deg", "deg", _R2D),
+        _channel("heading_rad", "rad", "flight-path heading", "heading_deg", "deg", _R2D),
+        _channel("p_rps", "rad/s", "body roll rate", "p_dps", "deg/s", _R2D),
+        _channel("q_rps", "rad/s", "body pitch rate", "q_dps", "deg/s", _R2D),
+        _channel("r_rps", "rad/s", "body yaw rate", "r_dps", "deg/s", _R2D),
+        _channel("load_factor_g", "g", "load factor", "load_factor_g", "g", 1.0),
+        _channel("elevator_deg", "deg", "elevator position", "elevator_deg", "deg", 1.0),
+        _channel("aileron_deg", "deg", "aileron position", "aileron_deg", "deg", 1.0),
+        _channel("rudder_deg", "deg", "rudder position", "rudder_deg", "deg", 1.0),
+        _channel("elevator_cmd_deg", "deg", "elevator command (clipped)", "elevator_cmd_deg", "deg", 1.0),
+        _channel("aileron_cmd_deg", "deg", "aileron command (clipped)", "aileron_cmd_deg", "deg", 1.0),
+        _channel("rudder_cmd_deg", "deg", "rudder command (clipped)", "rudder_cmd_deg", "deg", 1.0),
+        _channel("throttle", "-", "throttle command", "throttle", "-", 1.0),
+        _channel("power_pct", "%", "engine power", "power_pct", "%", 1.0),
+        _channel("thrust_lbf", "lbf", "engine thrust", "thrust_n", "N", units.LBF_TO_N),
+        Slot.of("air", AIR_OUT),
+        Slot("diag", "-", "the law's diagnostics, under the law's own names and units", DIAG_SIZE),
+    ),
+    "one history row: the channels every run records (model units), the air block's outputs, "
+    "then the law's diagnostics",
+)
+HIS = HISTORY.index
+H_SIZE = HISTORY.size
 
-P_NOISE_RATE = P_SENSORS + sensors.RATES
+METRICS = accumulate.METRICS
+MET = accumulate.MET
+M_SIZE = METRICS.size
 
-P_NOISE_POS = P_SENSORS + sensors.POSITION
-
-STATUS_RUNNING = st.RUNNING
-
-STATUS_COMPLETED = st.COMPLETED
-
-STATUS_ALPHA = st.ALPHA
-
-STATUS_BETA = st.BETA
-
-STATUS_SPEED = st.SPEED
-
-STATUS_GROUND = st.GROUND
-
-STATUS_SINGULAR = st.SINGULAR
-
-STATUS_NONFINITE = st.NON_FINITE
-
-STATUS_PITCH = st.PITCH
-
-STATUS_COLLISION = st.COLLISION
-
-STATUS_TARGET_ABEAM = st.TARGET_ABEAM
-STATUS_LAW_ERROR = st.LAW_ERROR
-
-(
-    H_TIME,
-    H_NORTH,
-    H_EAST,
-    H_ALT,
-    H_TNORTH,
-    H_TEAST,
-    H_TALT,
-    H_SPEED,
-    H_RANGE,
-    H_LOS,
-    H_ALPHA,
-    H_BETA,
-    H_ROLL,
-    H_PITCH,
-    H_YAW,
-    H_BANK,
-    H_GAMMA,
-    H_HEADING,
-    H_P,
-    H_Q,
-    H_R,
-    H_LOAD,
-    H_EL,
-    H_AIL,
-    H_RUD,
-    H_EL_CMD,
-    H_AIL_CMD,
-    H_RUD_CMD,
-    H_THROTTLE,
-    H_POWER,
-    H_THRUST,
-    H_TGT_HEADING,
-    H_GROUND_SPEED,
-    H_AIR,
-) = range(34)
-
-H_DIAG = H_AIR + AIR_OUT_SIZE
-
-H_SIZE = H_DIAG + DIAG_SIZE
-"""History row: the common channels, the disturbance (wind NED, gust u/v/w, gust p/q/r, model
-units, :mod:`smigc.air.kernels`), then the law's DIAG_SIZE diagnostics (its own units)."""
-
-(
-    M_LAST_BAD_LOS5,
-    M_LAST_BAD_LOS1,
-    M_LAST_BAD_RANGE,
-    M_MIN_RANGE,
-    M_MAX_ALPHA,
-    M_MIN_ALPHA,
-    M_MAX_ABS_BETA,
-    M_MAX_LOAD,
-    M_MIN_LOAD,
-    M_STEPS_AT_LIMIT,
-    M_REVERSALS,
-    M_LATE_REVERSALS,
-    M_ROWS,
-    M_STATUS,
-    M_INITIAL_LOS,
-    M_MAX_LATE_LOS,
-    M_FINAL_LOS,
-    M_FINAL_RANGE,
-    M_STOP_TIME,
-    M_SIGN_EL,
-    M_SIGN_AIL,
-    M_SIGN_RUD,
-    M_PREV_EL,
-    M_PREV_AIL,
-    M_PREV_RUD,
-    M_LAST_BAD_LOS02,
-    M_STOP_LOS,
-    M_LAW_CODE,
-    M_LAW_RAISE,
-) = range(29)
-
-M_SIZE = 29
-"""Online metrics, then what a law error was: M_LAW_CODE is 0, or after a LAW_ERROR stop the code
-the law returned (NaN: its step raised); M_LAW_RAISE, 0 unless set before a flight, lets the step's
-exception out of the loop (for :func:`smigc.sim.law_error_detail`'s replay, which reads it)."""
-
-(C_THROTTLE, C_DISTANCE, C_CMD) = range(3)
-
-C_DIAG = C_CMD + 3
-
-C_RING = C_DIAG + DIAG_SIZE
-"""The loop's own state: the throttle and surface commands (and diagnostics) held between law
-samples, the distance flown through the air (ft, for discrete gusts), then the ring of the
-last P_LATENCY_STEPS + 1 observations (OBS_SIZE each) for sensor latency."""
+SCRATCH = Layout(
+    "Scratch",
+    (
+        Slot("surface_cmd_deg", "deg", "the clipped surface commands (elevator, aileron, rudder)", 3),
+        Slot("air", "-", "the disturbance the plant takes (kernels.AIR_SIZE)", kernels.AIR_SIZE),
+        Slot("work", "-", "RK4's five stage vectors", 5 * S_SIZE),
+        Slot("xd_truth", "-", "the flown aircraft's derivative at the step start", CHASER_SIZE),
+        Slot("xd_obs", "-", "the derivative of the aircraft the law observes", CHASER_SIZE),
+        Slot("x_meas", "-", "the sensed chaser state", CHASER_SIZE),
+        Slot("truth", "-", "the true observation", OBS_SIZE),
+        Slot("obs", "-", "the observation the law sees (with noise or model error)", OBS_SIZE),
+        Slot("target_vh_fps", "ft/s", "target's horizontal speed V cos(gamma), once per flight"),
+        Slot("target_vv_fps", "ft/s", "target's vertical speed V sin(gamma), once per flight"),
+        Slot("noisy", "-", "1 when any sensor noise is on"),
+        Slot("perturbed", "-", "1 when the flown model differs from the nominal one"),
+        Slot("memo", "-", "the target heading last seen, its cosine and sine", 3),
+    ),
+    "the loop's scratch: a step allocates nothing",
+)
+SCR = SCRATCH.index
+SCR_END = SCRATCH.end
+SCRATCH_SIZE = SCRATCH.size
 
 
 def loop_state_size(latency_steps: int) -> int:
     """Length of the loop-state vector ``C`` for a latency of ``latency_steps`` steps (no ring
     without latency: the law then sees the observation itself)."""
-    return C_RING + (latency_steps + 1) * OBS_SIZE if latency_steps > 0 else C_RING
+    return LOOP_STATE.size + (latency_steps + 1) * OBS_SIZE if latency_steps > 0 else LOOP_STATE.size
 
 
 POSITION_LIMITS = POSITION_LIMIT_DEG
 
 RATE_LIMITS = RATE_LIMIT_DPS
 
-W_WORK = 3 + kernels.AIR_SIZE
-
-W_XD_TRUTH = W_WORK + 5 * S_SIZE
-
-W_CONST = W_XD_TRUTH + 3 * 13 + 2 * OBS_SIZE
-
-W_MEMO = W_CONST + 4
-
-SCRATCH_SIZE = W_MEMO + 3
-"""Length of the loop's scratch vector: the clipped surface commands, the disturbance, RK4's
-five stage vectors (from W_WORK), the truth's derivative (W_XD_TRUTH) and the observation's,
-the sensed state, the truth and the observation; from W_CONST what :func:`start_scratch`
-derives from P once per flight (the target's horizontal and vertical speeds, noisy sensors,
-model error), from W_MEMO the target heading last seen with its cosine and sine (the
-observation's and RK4's target stages': a straight target's are computed once)."""
+STATUS_RUNNING = st.RUNNING
+STATUS_COMPLETED = st.COMPLETED
+STATUS_ALPHA = st.ALPHA
+STATUS_BETA = st.BETA
+STATUS_SPEED = st.SPEED
+STATUS_GROUND = st.GROUND
+STATUS_SINGULAR = st.SINGULAR
+STATUS_NONFINITE = st.NON_FINITE
+STATUS_PITCH = st.PITCH
+STATUS_COLLISION = st.COLLISION
+STATUS_TARGET_ABEAM = st.TARGET_ABEAM
+STATUS_LAW_ERROR = st.LAW_ERROR

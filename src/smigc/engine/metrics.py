@@ -130,8 +130,8 @@ def _settle(last_bad: float, final_t: float, dt: float, completed: bool) -> floa
 
 def metrics_from_accumulators(M: np.ndarray, dt: float, chatter_start_s: float) -> dict[str, float]:
     """Named metrics from one engine metrics vector ``M`` (see :mod:`smigc.engine`)."""
-    rows = int(M[E.M_ROWS])
-    completed = int(M[E.M_STATUS]) == E.STATUS_COMPLETED
+    rows = int(M[E.MET.rows])
+    completed = int(M[E.MET.status]) == E.STATUS_COMPLETED
     final_t = (rows - 1) * dt if rows else 0.0
     flown = rows * dt if not completed else final_t
     r2d = units.DEG_PER_RAD
@@ -139,31 +139,31 @@ def metrics_from_accumulators(M: np.ndarray, dt: float, chatter_start_s: float) 
     if rows == 0:
         return dict.fromkeys(METRIC_NAMES, math.nan) | {
             "flown_s": 0.0,
-            "stop_time_s": float(M[E.M_STOP_TIME]),
-            "los_error_at_stop_deg": float(M[E.M_STOP_LOS]) * r2d,
+            "stop_time_s": float(M[E.MET.stop_time_s]),
+            "los_error_at_stop_deg": float(M[E.MET.stop_los_rad]) * r2d,
         }
     late_window = max(final_t - chatter_start_s, 0.0)
     return {
-        "initial_los_error_deg": M[E.M_INITIAL_LOS] * r2d,
-        "los_below_5deg_after_s": _settle(M[E.M_LAST_BAD_LOS5], final_t, dt, completed),
-        "los_below_1deg_after_s": _settle(M[E.M_LAST_BAD_LOS1], final_t, dt, completed),
-        "los_below_0p2deg_after_s": _settle(M[E.M_LAST_BAD_LOS02], final_t, dt, completed),
-        "range_within_10m_after_s": _settle(M[E.M_LAST_BAD_RANGE], final_t, dt, completed),
-        "min_range_m": M[E.M_MIN_RANGE] * ft,
-        "final_range_m": M[E.M_FINAL_RANGE] * ft,
-        "final_los_error_deg": M[E.M_FINAL_LOS] * r2d,
-        "max_los_error_after_20s_deg": M[E.M_MAX_LATE_LOS] * r2d if final_t >= chatter_start_s else math.nan,
-        "peak_alpha_deg": M[E.M_MAX_ALPHA] * r2d,
-        "min_alpha_deg": M[E.M_MIN_ALPHA] * r2d,
-        "peak_abs_beta_deg": M[E.M_MAX_ABS_BETA] * r2d,
-        "peak_load_factor_g": float(M[E.M_MAX_LOAD]),
-        "min_load_factor_g": float(M[E.M_MIN_LOAD]),
-        "time_at_command_limits_s": M[E.M_STEPS_AT_LIMIT] * dt,
-        "command_reversals_per_s": M[E.M_REVERSALS] / flown if flown > 0 else math.nan,
-        "command_reversals_per_s_after_20s": M[E.M_LATE_REVERSALS] / late_window if late_window > 0 else math.nan,
+        "initial_los_error_deg": M[E.MET.initial_los_rad] * r2d,
+        "los_below_5deg_after_s": _settle(M[E.MET.last_bad_los5_s], final_t, dt, completed),
+        "los_below_1deg_after_s": _settle(M[E.MET.last_bad_los1_s], final_t, dt, completed),
+        "los_below_0p2deg_after_s": _settle(M[E.MET.last_bad_los02_s], final_t, dt, completed),
+        "range_within_10m_after_s": _settle(M[E.MET.last_bad_range_s], final_t, dt, completed),
+        "min_range_m": M[E.MET.min_range_ft] * ft,
+        "final_range_m": M[E.MET.final_range_ft] * ft,
+        "final_los_error_deg": M[E.MET.final_los_rad] * r2d,
+        "max_los_error_after_20s_deg": M[E.MET.max_late_los_rad] * r2d if final_t >= chatter_start_s else math.nan,
+        "peak_alpha_deg": M[E.MET.max_alpha_rad] * r2d,
+        "min_alpha_deg": M[E.MET.min_alpha_rad] * r2d,
+        "peak_abs_beta_deg": M[E.MET.max_abs_beta_rad] * r2d,
+        "peak_load_factor_g": float(M[E.MET.max_load_g]),
+        "min_load_factor_g": float(M[E.MET.min_load_g]),
+        "time_at_command_limits_s": M[E.MET.steps_at_limit] * dt,
+        "command_reversals_per_s": M[E.MET.reversals] / flown if flown > 0 else math.nan,
+        "command_reversals_per_s_after_20s": M[E.MET.late_reversals] / late_window if late_window > 0 else math.nan,
         "flown_s": flown,
-        "stop_time_s": float(M[E.M_STOP_TIME]),
-        "los_error_at_stop_deg": float(M[E.M_STOP_LOS]) * r2d,
+        "stop_time_s": float(M[E.MET.stop_time_s]),
+        "los_error_at_stop_deg": float(M[E.MET.stop_los_rad]) * r2d,
     }
 
 

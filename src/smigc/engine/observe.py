@@ -9,19 +9,13 @@ from numba import njit
 
 from smigc.engine import sensors
 from smigc.engine.layout import (
-    C_RING,
-    C_THROTTLE,
-    P_AERO_SCALE,
-    P_COLLISION,
-    P_CONTROL_SCALE,
-    P_DT,
-    P_INERTIA_SCALE,
-    P_MASS_SCALE,
-    P_SAMPLE_STEPS,
-    P_SENSORS,
-    P_XCG,
-    S_SURF,
-    S_TGT,
+    LOOP,
+    PAR,
+    PAR_END,
+    SCR,
+    SCR_END,
+    ST,
+    ST_END,
     STATUS_COLLISION,
     STATUS_NONFINITE,
     STATUS_RUNNING,
@@ -41,9 +35,9 @@ def closest_approach(S, xd, truth, dt):
     Sampling the range only at the steps would miss a fly-through: head-on, the two
     close by several metres per step.
     """
-    rn = S[S_TGT] - S[9]
-    re = S[S_TGT + 1] - S[10]
-    rh = S[S_TGT + 2] - S[11]
+    rn = S[ST.target_north_ft] - S[9]
+    re = S[ST.target_east_ft] - S[10]
+    rh = S[ST.target_altitude_ft] - S[11]
     vn = truth[OBS.target_vn_fps] - xd[9]
     ve = truth[OBS.target_ve_fps] - xd[10]
     vu = -truth[OBS.target_vd_fps] - xd[11]
@@ -58,9 +52,7 @@ def closest_approach(S, xd, truth, dt):
 
 
 @njit(cache=_CACHE, **INLINE)
-def observe_engagement(
-    S, C, P, T, k, t, truth, xd_truth, obs, xd_obs, x_meas, noisy, perturbed, air, vh, vv, trig0, memo
-):
+def observe_engagement(S, C, P, T, W, obs, k, t, trig0):
     """The truth (for stops, metrics and RK4's first stage) and what the law observes.
 
     The truth is the flown aircraft (the model perturbed by P's scales) at the true state;
@@ -73,35 +65,44 @@ def observe_engagement(
     taken relative to the steady air mass, the frame of the velocity axes (docs/air.md).
     The target heading's cosine and sine come from ``memo`` (heading, cos, sin) when the
     heading is the one last seen, and are left there for RK4's first target stage.
+
+    ``W`` is the loop's scratch (:data:`SCRATCH`): the truth, the derivatives, the sensed
+    state, the disturbance and the memo are its slots; ``obs`` is its ``obs`` slot, or the
+    truth's when the two coincide. ``trig0`` is ``kernels.state_trig(S)``.
     """
-    surfaces = S[S_SURF : S_SURF + 3]
-    heading = S[S_TGT + 3]
+    noisy, perturbed = W[SCR.noisy] != 0.0, W[SCR.perturbed] != 0.0
+    truth, air = W[SCR.truth : SCR_END.truth], W[SCR.air : SCR_END.air]
+    xd_truth, xd_obs = W[SCR.xd_truth : SCR_END.xd_truth], W[SCR.xd_obs : SCR_END.xd_obs]
+    x_meas, memo = W[SCR.x_meas : SCR_END.x_meas], W[SCR.memo : SCR_END.memo]
+    vh, vv = W[SCR.target_vh_fps], W[SCR.target_vv_fps]
+    surfaces = S[ST.surfaces : ST_END.surfaces]
+    heading = S[ST.target_heading_rad]
     if heading != memo[0]:
         memo[0], memo[1], memo[2] = heading, math.cos(heading), math.sin(heading)
-    flown = (P[P_AERO_SCALE], P[P_CONTROL_SCALE], P[P_MASS_SCALE], P[P_INERTIA_SCALE])
+    flown = (P[PAR.aero_scale], P[PAR.control_scale], P[PAR.mass_scale], P[PAR.inertia_scale])
     nominal = (1.0, 1.0, 1.0, 1.0)
     if noisy:
-        sensors.measure(S, P[P_SENSORS:], k, x_meas)
+        sensors.measure(S, P[PAR.sensors : PAR_END.sensors], k, x_meas)
     pair = perturbed and not noisy
     for sensed in range(2 if noisy else 1):
         x = x_meas if sensed == 1 else S[:13]
         xd = xd_obs if sensed == 1 else xd_truth
         scales = nominal if sensed == 1 else flown
         trig = kernels.state_trig(x_meas) if sensed == 1 else trig0
-        d, d2, plant = observe_plant(x, C[C_THROTTLE], surfaces, P[P_XCG], T, air, trig, scales, nominal, pair)
+        d, d2, plant = observe_plant(x, C[LOOP.throttle], surfaces, P[PAR.xcg], T, air, trig, scales, nominal, pair)
         write_derivative(xd, d)
         if pair:
             write_derivative(xd_obs, d2)
-        ws = observe_state(x, d, d2, surfaces[0], P[P_XCG], T, trig, plant, pair)
+        ws = observe_state(x, d, d2, surfaces[0], P[PAR.xcg], T, trig, plant, pair)
         observe_from_plant(
-            x, surfaces, S[S_TGT:], vh, vv, memo[1], memo[2], xd, obs if sensed == 1 else truth, scales, air, xd_obs,
-            obs, nominal, pair, trig, plant, ws,
+            x, surfaces, S[ST.target : ST_END.target], vh, vv, memo[1], memo[2], xd, obs if sensed == 1 else truth,
+            scales, air, xd_obs, obs, nominal, pair, trig, plant, ws,
         )  # fmt: skip
     obs[OBS.time_s] = t
-    obs[OBS.step_s] = P[P_DT] * P[P_SAMPLE_STEPS]
-    obs[OBS.throttle] = C[C_THROTTLE]
+    obs[OBS.step_s] = P[PAR.dt_s] * P[PAR.sample_steps]
+    obs[OBS.throttle] = C[LOOP.throttle]
     obs[OBS.mass_slug] = kernels.MASS_SLUG
-    if closest_approach(S, xd_truth, truth, P[P_DT]) < P[P_COLLISION]:
+    if closest_approach(S, xd_truth, truth, P[PAR.dt_s]) < P[PAR.collision_range_ft]:
         return STATUS_COLLISION
     if not all_finite(obs):
         return STATUS_NONFINITE
@@ -124,7 +125,7 @@ def delayed_observation(C, obs, k, latency):
     if latency == 0:
         return obs
     n = latency + 1
-    ring = C[C_RING : C_RING + n * OBS_SIZE]
+    ring = C[LOOP.ring : LOOP.ring + n * OBS_SIZE]
     slot = (k % n) * OBS_SIZE
     for i in range(OBS_SIZE):
         ring[slot + i] = obs[i]

@@ -8,22 +8,11 @@ import math
 from numba import njit
 
 from smigc.engine.layout import (
-    P_ACTUATORS,
-    P_AERO_SCALE,
-    P_CONTROL_SCALE,
-    P_INERTIA_SCALE,
-    P_MASS_SCALE,
-    P_TGT_GAMMA,
-    P_TGT_KIND,
-    P_TGT_PERIOD,
-    P_TGT_RATE,
-    P_TGT_SPEED,
-    P_TGT_START,
-    P_XCG,
+    PAR,
     POSITION_LIMITS,
     RATE_LIMITS,
-    S_SURF,
-    S_TGT,
+    ST,
+    ST_END,
 )
 from smigc.engine.targets import target_derivative
 from smigc.f16 import kernels
@@ -41,16 +30,16 @@ def plant_xdot(S, throttle, P, T, xd, air, trig):
     r = kernels.xdot_scaled_trig(
         S[:13],
         throttle,
-        S[S_SURF],
-        S[S_SURF + 1],
-        S[S_SURF + 2],
-        P[P_XCG],
+        S[ST.surfaces_elevator_deg],
+        S[ST.surfaces_aileron_deg],
+        S[ST.surfaces_rudder_deg],
+        P[PAR.xcg],
         T,
         xd,
-        P[P_AERO_SCALE],
-        P[P_CONTROL_SCALE],
-        P[P_MASS_SCALE],
-        P[P_INERTIA_SCALE],
+        P[PAR.aero_scale],
+        P[PAR.control_scale],
+        P[PAR.mass_scale],
+        P[PAR.inertia_scale],
         air,
         trig,
     )
@@ -71,11 +60,11 @@ def surface_rates(S, cmd_surf, actuators, dS):
     """The actuator lags (zero when the surfaces follow their commands)."""
     for i in range(3):
         if actuators:
-            dS[S_SURF + i] = actuator_rate(
-                S[S_SURF + i], cmd_surf[i], BANDWIDTH_RPS, RATE_LIMITS[i], POSITION_LIMITS[i]
+            dS[ST.surfaces + i] = actuator_rate(
+                S[ST.surfaces + i], cmd_surf[i], BANDWIDTH_RPS, RATE_LIMITS[i], POSITION_LIMITS[i]
             )
         else:
-            dS[S_SURF + i] = 0.0
+            dS[ST.surfaces + i] = 0.0
 
 
 @njit(cache=_CACHE)
@@ -92,7 +81,7 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
     of a steady turn) reuses its cosine and sine.
     """
     vh, vv = target_speeds(P)
-    memo = work[4][S_TGT : S_TGT + 3]  # the stage state's target part is unused: no allocation here
+    memo = work[4][ST.target : ST.target + 3]  # the stage state's target part is unused: no allocation here
     memo[0] = math.nan
     rk4_advance(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, kernels.state_trig(S), memo)
 
@@ -100,7 +89,9 @@ def rk4_step(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air):
 @njit(cache=_CACHE, **INLINE)
 def target_speeds(P):
     """The target's horizontal and vertical speeds V cos(gamma), V sin(gamma) (ft/s)."""
-    return P[P_TGT_SPEED] * math.cos(P[P_TGT_GAMMA]), P[P_TGT_SPEED] * math.sin(P[P_TGT_GAMMA])
+    return P[PAR.target_speed_fps] * math.cos(P[PAR.target_flight_path_rad]), P[PAR.target_speed_fps] * math.sin(
+        P[PAR.target_flight_path_rad]
+    )
 
 
 @njit(cache=_CACHE, **INLINE)
@@ -113,22 +104,27 @@ def rk4_advance(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig
     One loop over the four stages with one plant call site, so that the plant derivative is
     compiled once."""
     tmp = work[4]
-    active = t + 0.5 * dt >= P[P_TGT_START]
-    actuators = P[P_ACTUATORS] > 0.5
-    kind, rate, start, period = int(P[P_TGT_KIND]), P[P_TGT_RATE], P[P_TGT_START], P[P_TGT_PERIOD]
+    active = t + 0.5 * dt >= P[PAR.target_start_s]
+    actuators = P[PAR.actuators] > 0.5
+    kind, rate, start, period = (
+        int(P[PAR.target_kind]),
+        P[PAR.target_turn_rate_rps],
+        P[PAR.target_start_s],
+        P[PAR.target_period_s],
+    )
     heading, c_head, s_head = memo[0], memo[1], memo[2]
     for stage in range(4):
         k = work[stage]
         h = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
         if stage == 0:
-            for i in range(S_TGT):
+            for i in range(ST.target):
                 tmp[i] = S[i]
-            now = S[S_TGT + 3]
+            now = S[ST.target_heading_rad]
         else:
             prev = work[stage - 1]
-            for i in range(S_TGT):
+            for i in range(ST.target):
                 tmp[i] = S[i] + h * prev[i]
-            now = S[S_TGT + 3] + h * prev[S_TGT + 3]
+            now = S[ST.target_heading_rad] + h * prev[ST.target_heading_rad]
         if stage == 0 and xd0.shape[0] == 13:
             for i in range(12):
                 k[i] = xd0[i]
@@ -141,7 +137,9 @@ def rk4_advance(S, cmd_surf, throttle, P, T, t, dt, work, xd0, air, vh, vv, trig
         if now != heading:
             heading = now
             c_head, s_head = math.cos(heading), math.sin(heading)
-        target_derivative(c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[S_TGT:])
+        target_derivative(
+            c_head, s_head, vh, vv, kind, rate, start, period, t + h, active, k[ST.target : ST_END.target]
+        )
     memo[0], memo[1], memo[2] = heading, c_head, s_head
     rk4_finish(S, dt, work, actuators)
 
@@ -167,4 +165,4 @@ def rk4_increment(dt, k1, k2, k3, k4):
 def clip_surfaces(S):
     """The surface positions held inside their limits (after a step with the actuators on)."""
     for i in range(3):
-        S[S_SURF + i] = clip(S[S_SURF + i], -POSITION_LIMITS[i], POSITION_LIMITS[i])
+        S[ST.surfaces + i] = clip(S[ST.surfaces + i], -POSITION_LIMITS[i], POSITION_LIMITS[i])

@@ -12,8 +12,33 @@ import math
 from numba import njit
 
 from smigc.f16.numerics import INLINE
+from smigc.layouts import Layout, Slot
 
 MANEUVER_KINDS = ("straight", "turn", "weave")
+
+STATE = Layout(
+    "TargetState",
+    (
+        Slot("north_ft", "ft", "target position, north"),
+        Slot("east_ft", "ft", "target position, east"),
+        Slot("altitude_ft", "ft", "target altitude"),
+        Slot("heading_rad", "rad", "target heading (flight-path azimuth)"),
+    ),
+    "the target's state",
+)
+
+PARAMS = Layout(
+    "TargetParams",
+    (
+        Slot("speed_fps", "ft/s", "target speed (constant)"),
+        Slot("flight_path_rad", "rad", "target flight-path angle (constant)"),
+        Slot("kind", "-", "manoeuvre, an index into MANEUVER_KINDS"),
+        Slot("turn_rate_rps", "rad/s", "turn rate (turn) or its amplitude (weave), positive right"),
+        Slot("start_s", "s", "time the manoeuvre starts"),
+        Slot("period_s", "s", "period of the weave"),
+    ),
+    "the target's parameters",
+)
 
 _CACHE = True
 

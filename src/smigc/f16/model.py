@@ -6,9 +6,29 @@ import numpy as np
 
 from smigc.f16 import kernels
 from smigc.f16.tables import packed_tables
+from smigc.layouts import Layout, Slot
 
 STATE_NAMES = ("VT", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r", "north", "east", "altitude", "power")
 STATE_UNITS = ("ft/s", "rad", "rad", "rad", "rad", "rad", "rad/s", "rad/s", "rad/s", "ft", "ft", "ft", "%")
+STATE = Layout(
+    "ChaserState",
+    (
+        Slot("speed_fps", "ft/s", "true airspeed VT"),
+        Slot("alpha_rad", "rad", "angle of attack"),
+        Slot("beta_rad", "rad", "sideslip"),
+        Slot("roll_rad", "rad", "Euler roll phi"),
+        Slot("pitch_rad", "rad", "Euler pitch theta"),
+        Slot("yaw_rad", "rad", "Euler yaw psi"),
+        Slot("p_rps", "rad/s", "body roll rate"),
+        Slot("q_rps", "rad/s", "body pitch rate"),
+        Slot("r_rps", "rad/s", "body yaw rate"),
+        Slot("north_ft", "ft", "position, north"),
+        Slot("east_ft", "ft", "position, east"),
+        Slot("altitude_ft", "ft", "altitude"),
+        Slot("power_pct", "%", "engine power"),
+    ),
+    "the Stevens & Lewis 13-state model's state (:data:`STATE_NAMES`, :data:`STATE_UNITS`)",
+)
 CONTROL_NAMES = ("throttle", "elevator", "aileron", "rudder")
 CONTROL_UNITS = ("-", "deg", "deg", "deg")
 

@@ -10,14 +10,31 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 from numba import njit
 
 from smigc import units
 from smigc.f16 import kernels
 from smigc.f16.numerics import INLINE
 from smigc.laws.observation import OBS
+from smigc.layouts import Layout, Slot
 
 _CACHE = True
+
+
+PARAMS = Layout(
+    "RangeKeeperParams",
+    (
+        Slot("desired_range_ft", "ft", "R_d"),
+        Slot("range_gain_per_s", "1/s", "k_R"),
+        Slot("speed_gain_per_s", "1/s", "k_V"),
+        Slot("braking_decel_fps2", "ft/s^2", "a_d of the braking profile sqrt(2 a_d |e|)"),
+        Slot("min_delta_speed_fps", "ft/s", "lower limit of the speed offset from the target's"),
+        Slot("max_delta_speed_fps", "ft/s", "upper limit of the speed offset from the target's"),
+    ),
+    "the range keeper's parameters (:func:`range_keeper_throttle`'s arguments after obs)",
+)
+RK = PARAMS.index
 
 
 @dataclass(frozen=True)
@@ -38,15 +55,17 @@ class RangeKeeper:
 
     tuning_parameters = 0
 
-    def pack(self) -> tuple[float, ...]:
-        """Model-unit parameters for :func:`range_keeper_throttle` (ft, ft/s, ft/s^2)."""
-        return (
-            units.m_to_ft(self.desired_range_m),
-            self.range_gain_per_s,
-            self.speed_gain_per_s,
-            units.m_to_ft(self.braking_decel_mps2),
-            units.m_to_ft(self.min_delta_speed_mps),
-            units.m_to_ft(self.max_delta_speed_mps),
+    def pack(self) -> np.ndarray:
+        """The block's parameter vector :data:`PARAMS` (model units: ft, ft/s, ft/s^2)."""
+        return PARAMS.pack(
+            {
+                "desired_range_ft": units.m_to_ft(self.desired_range_m),
+                "range_gain_per_s": self.range_gain_per_s,
+                "speed_gain_per_s": self.speed_gain_per_s,
+                "braking_decel_fps2": units.m_to_ft(self.braking_decel_mps2),
+                "min_delta_speed_fps": units.m_to_ft(self.min_delta_speed_mps),
+                "max_delta_speed_fps": units.m_to_ft(self.max_delta_speed_mps),
+            }
         )
 
 
@@ -88,3 +107,18 @@ def range_keeper_throttle(obs, rd, k_r, k_v, a_d, dv_min, dv_max, T):
         obs[OBS.cos_alpha] * obs[OBS.cos_beta]
     )
     return throttle_for_thrust(thrust_req, obs[OBS.altitude_ft], obs[OBS.mach], T)
+
+
+@njit(cache=_CACHE, **INLINE)
+def throttle_command(obs, RP, T):
+    """The block's step: :func:`range_keeper_throttle` with the parameters ``RP`` (:data:`PARAMS`)."""
+    return range_keeper_throttle(
+        obs,
+        RP[RK.desired_range_ft],
+        RP[RK.range_gain_per_s],
+        RP[RK.speed_gain_per_s],
+        RP[RK.braking_decel_fps2],
+        RP[RK.min_delta_speed_fps],
+        RP[RK.max_delta_speed_fps],
+        T,
+    )

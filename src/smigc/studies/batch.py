@@ -255,7 +255,7 @@ def _fly(members, packed, scenarios, T, histories, status, messages, controllers
     M = np.zeros((m, E.M_SIZE))
     for j in range(m):
         E.init_metrics(M[j])
-    rows = int(P[:, E.P_N_STEPS].max()) + 1
+    rows = int(P[:, E.PAR.n_steps].max()) + 1
     hist = np.zeros((m, rows if histories else 0, E.H_SIZE))
     fly_arrays(type(law0).compiled_step(), S, C, P, T, LP, LS, AP, AS, M, rows, hist)
     for j, i in enumerate(members):
@@ -267,4 +267,4 @@ def _fly(members, packed, scenarios, T, histories, status, messages, controllers
         for name, value in metrics_from_accumulators(M[j], dt, LATE_WINDOW_START_S).items():
             metrics[name][i] = value
         if hist_out is not None:
-            hist_out[i] = channels_from_history(hist[j, : int(M[j, E.M_ROWS])], law)
+            hist_out[i] = channels_from_history(hist[j, : int(M[j, E.MET.rows])], law)
