@@ -47,12 +47,12 @@ B_FT = 30.0
 SIGMA_FPS = 10.6 + (5000.0 - 3750.0) / (7500.0 - 3750.0) * (10.1 - 10.6)
 """MIL-F-8785C fig. 7, probability of exceedance 1e-3, between its 3750 and 7500 ft points."""
 COLUMNS = {
-    "u": ak.OUT_GUST_U_FPS,
-    "v": ak.OUT_GUST_V_FPS,
-    "w": ak.OUT_GUST_W_FPS,
-    "p": ak.OUT_GUST_P_RPS,
-    "q": ak.OUT_GUST_Q_RPS,
-    "r": ak.OUT_GUST_R_RPS,
+    "u": ak.OUT.gust_u_fps,
+    "v": ak.OUT.gust_v_fps,
+    "w": ak.OUT.gust_w_fps,
+    "p": ak.OUT.gust_p_rps,
+    "q": ak.OUT.gust_q_rps,
+    "r": ak.OUT.gust_r_rps,
 }
 
 
