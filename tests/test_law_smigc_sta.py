@@ -137,8 +137,8 @@ def paper_observation():
     obs, _ = observe(
         packed.state,
         packed.trim_throttle,
-        packed.params[smigc.engine.P_TGT_SPEED],
-        packed.params[smigc.engine.P_TGT_GAMMA],
+        packed.params[smigc.engine.PAR.target_speed_fps],
+        packed.params[smigc.engine.PAR.target_flight_path_rad],
         scenario.simulation.xcg,
         packed_tables(),
         step_s=STEP_S,

@@ -37,7 +37,7 @@ def measured_minus_truth(scenario, steps):
     out = np.empty(13)
     rows = []
     for k in steps:
-        sensors.measure(S, P[engine.P_SENSORS :], k, out)
+        sensors.measure(S, P[engine.PARAMS.span("sensors")], k, out)
         rows.append(out - S[:13])
     return np.array(rows), S[:13].copy()
 
