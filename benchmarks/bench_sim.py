@@ -182,18 +182,8 @@ def _rk4_cycle(SS, CC, PP, T, TT, XD0, m, S, work, air):
         for k in range(E.S_SIZE):
             S[k] = SS[j, k]
         P = PP[j]
-        E.rk4_step(
-            S,
-            SS[j, E.ST.surfaces : E.ST.surfaces + 3],
-            CC[j, E.LOOP.throttle],
-            P,
-            T,
-            TT[j],
-            P[E.PAR.dt_s],
-            work,
-            XD0[j],
-            air,
-        )
+        cmd = SS[j, E.ST.surfaces : E.ST_END.surfaces]
+        E.rk4_step(S, cmd, CC[j, E.LOOP.throttle], P, T, TT[j], P[E.PAR.dt_s], work, XD0[j], air)
         acc += S[0] + S[1]
     return acc
 
