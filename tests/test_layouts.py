@@ -161,3 +161,19 @@ def test_no_module_keeps_a_hand_written_index_family():
         if families:
             offenders[str(path.relative_to(root))] = families
     assert offenders == {}
+
+
+def test_the_range_keepers_speed_band_is_configured_and_packed_in_model_units():
+    d = load_scenario("paper").model_dump()
+    d["range_keeper"].update(min_delta_speed_mps=-25.0, max_delta_speed_mps=200.0)
+    sc = type(load_scenario("paper")).model_validate(d)
+    P = pack(sc, "smigc").params
+    assert P[E.PAR.range_keeper_max_delta_speed_fps] == pytest.approx(200.0 / 0.3048, rel=1e-15)
+    assert P[E.PAR.range_keeper_min_delta_speed_fps] == pytest.approx(-25.0 / 0.3048, rel=1e-15)
+    default = pack(load_scenario("paper"), "smigc").params
+    assert default[E.PAR.range_keeper_max_delta_speed_fps] == pytest.approx(60.0 / 0.3048, rel=1e-15)
+    for key, value in (("min_delta_speed_mps", 5.0), ("max_delta_speed_mps", -1.0), ("max_delta_speed_mps", 1e4)):
+        bad = load_scenario("paper").model_dump()
+        bad["range_keeper"][key] = value
+        with pytest.raises(Exception, match=key):
+            type(load_scenario("paper")).model_validate(bad)

@@ -49,6 +49,7 @@ MAX_TURN_RATE_DPS = 90.0
 MAX_GAIN_PER_S = 100.0
 """The range keeper's gains, 1/s (the plant's rate is 100 Hz)."""
 MAX_DECEL_MPS2 = 100.0
+MAX_DELTA_SPEED_MPS = 500.0
 """The range keeper's braking deceleration bound, about 10 g."""
 MIN_MODEL_SCALE, MAX_MODEL_SCALE = 0.1, 10.0
 """Model-error scales: a tenth to ten times the model the controller assumes."""
@@ -121,12 +122,15 @@ class ControllerConfig(StrictModel):
 
 
 class RangeKeeperConfig(StrictModel):
-    """Range keeper (throttle): desired range and the braking profile's constants."""
+    """Range keeper (throttle): desired range, the braking profile's constants and the band of
+    the speed command's offset from the target's speed along the LOS (method.md)."""
 
     desired_range_m: between(gt=0.0, le=MAX_DISTANCE_M) = 200.0
     range_gain_per_s: between(gt=0.0, le=MAX_GAIN_PER_S) = 0.1
     speed_gain_per_s: between(gt=0.0, le=MAX_GAIN_PER_S) = 0.5
     braking_decel_mps2: between(gt=0.0, le=MAX_DECEL_MPS2) = 0.8
+    min_delta_speed_mps: between(ge=-MAX_DELTA_SPEED_MPS, le=0.0) = -40.0
+    max_delta_speed_mps: between(ge=0.0, le=MAX_DELTA_SPEED_MPS) = 60.0
 
 
 class GeometryConfig(StrictModel):
@@ -366,6 +370,8 @@ class Scenario(StrictModel):
             range_gain_per_s=rk.range_gain_per_s,
             speed_gain_per_s=rk.speed_gain_per_s,
             braking_decel_mps2=rk.braking_decel_mps2,
+            min_delta_speed_mps=rk.min_delta_speed_mps,
+            max_delta_speed_mps=rk.max_delta_speed_mps,
         )
 
     def with_controller(self, kind: str) -> Scenario:
