@@ -5,7 +5,7 @@ Public API: :func:`load_scenario`, :func:`simulate`, the law interface (:class:`
 :class:`SMIGC` and :class:`PPGDI`, the :class:`RangeKeeper`, and :class:`Result` / :class:`Status`.
 """
 
-__version__ = "0.7.1"
+__version__ = "0.7.2"
 
 
 def _kernel_cache_dir():

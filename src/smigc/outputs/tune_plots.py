@@ -20,9 +20,18 @@ TUNE_FIGURES = {
 PNG_OPTIONS = {"compress_level": 1}
 
 
-def _figure(width_in: float = 6.4, height_in: float = 4.0) -> tuple[Figure, object]:
-    fig = Figure(figsize=(width_in, height_in), layout="constrained")
+def _figure(
+    width_in: float = 6.4, height_in: float = 4.0, left_in: float = 0.8, right_in: float = 0.2
+) -> tuple[Figure, object]:
+    """A figure with one axes inside fixed margins (inches: room for the tick labels, the axis
+    labels and the title). Fixed rather than matplotlib's constrained layout, which measured
+    every text's extent and took 1.1 s of the 1.9 s a study's figures cost, drawn while the
+    validation members fly on the same two cores."""
+    fig = Figure(figsize=(width_in, height_in))
     FigureCanvasAgg(fig)
+    fig.subplots_adjust(
+        left=left_in / width_in, right=1.0 - right_in / width_in, bottom=0.55 / height_in, top=1.0 - 0.35 / height_in
+    )
     return fig, fig.add_subplot()
 
 
@@ -61,8 +70,9 @@ def importances(study) -> dict[str, float]:
 
 
 def figure_importances(values: dict[str, float]) -> Figure:
-    fig, ax = _figure(6.4, 0.6 + 0.35 * max(len(values), 1))
     names = list(values)[::-1]
+    longest = max((len(n) for n in names), default=4)
+    fig, ax = _figure(6.4, 1.0 + 0.3 * max(len(values), 1), left_in=0.25 + 0.075 * longest)
     ax.barh(names, [values[n] for n in names], color="C0")
     ax.set_xlabel("importance (fANOVA share of the cost's variance)")
     ax.set_title("parameter importances", fontsize="medium")
