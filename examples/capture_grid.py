@@ -3,7 +3,8 @@
     python examples/capture_grid.py smigc-ep,ppg-di,smigc
     python examples/capture_grid.py smigc-ep --range-m 6000 --altitude-m 8000 --speed-mps 220
     python examples/capture_grid.py smigc-ep --turn-dps 3
-    python examples/capture_grid.py smigc-ep --altitude-m 8000 --max-delta-speed-mps 200
+    python examples/capture_grid.py smigc-ep --altitude-m 8000 --range-keeper max_delta_speed_mps=200 \
+        --range-keeper braking_decel_mps2=100 --range-keeper range_gain_per_s=1
     python examples/capture_grid.py smigc-ep,ppg-di,smigc --figure docs/capture-maps.png
 
 Straight (or turning) target at ``--range-m``, chaser at ``--altitude-m`` and ``--speed-mps``
@@ -30,11 +31,9 @@ BEARINGS_DEG = range(0, 181, 15)
 ELEVATIONS_DEG = range(-60, 61, 15)
 
 
-def grid(
-    range_m: float, altitude_m: float, speed_mps: float, duration_s: float, turn_dps: float, max_delta_speed_mps=None
-):
-    """The grid's scenarios and their (bearing, elevation) keys (``max_delta_speed_mps``: the
-    range keeper's, when given)."""
+def grid(range_m: float, altitude_m: float, speed_mps: float, duration_s: float, turn_dps: float, range_keeper=None):
+    """The grid's scenarios and their (bearing, elevation) keys (``range_keeper``: values of the
+    scenario's ``[range_keeper]`` table, when given)."""
     base = smigc.load_scenario("paper")
     scenarios, keys = [], []
     for b in BEARINGS_DEG:
@@ -48,8 +47,7 @@ def grid(
             if turn_dps:
                 d["target"]["maneuver"].update(kind="turn", turn_rate_dps=turn_dps, start_s=0.0)
             d["simulation"]["duration_s"] = duration_s
-            if max_delta_speed_mps is not None:
-                d["range_keeper"]["max_delta_speed_mps"] = max_delta_speed_mps
+            d["range_keeper"].update(range_keeper or {})
             scenarios.append(type(base).model_validate(d))
             keys.append((b, e))
     return scenarios, keys
@@ -127,12 +125,22 @@ def main() -> None:
     ap.add_argument("--speed-mps", type=float, default=154.0)
     ap.add_argument("--duration-s", type=float, default=90.0)
     ap.add_argument("--turn-dps", type=float, default=0.0, help="target turn rate (0: straight)")
-    ap.add_argument("--max-delta-speed-mps", type=float, help="the range keeper's speed offset limit (default 60 m/s)")
+    ap.add_argument(
+        "--range-keeper",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a [range_keeper] value, e.g. max_delta_speed_mps=200 (repeatable)",
+    )
     ap.add_argument("--figure", help="write the capture-time maps side by side to this image")
     args = ap.parse_args()
-    scenarios, keys = grid(
-        args.range_m, args.altitude_m, args.speed_mps, args.duration_s, args.turn_dps, args.max_delta_speed_mps
-    )
+    keeper = {}
+    for item in args.range_keeper:
+        key, sep, value = item.partition("=")
+        if not sep:
+            ap.error(f"--range-keeper {item}: expected KEY=VALUE")
+        keeper[key.strip()] = float(value)
+    scenarios, keys = grid(args.range_m, args.altitude_m, args.speed_mps, args.duration_s, args.turn_dps, keeper)
     results = {}
     for law in args.laws.split(","):
         results[law] = batch.run(scenarios, controller=law)

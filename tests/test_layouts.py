@@ -177,3 +177,27 @@ def test_the_range_keepers_speed_band_is_configured_and_packed_in_model_units():
         bad["range_keeper"][key] = value
         with pytest.raises(Exception, match=key):
             type(load_scenario("paper")).model_validate(bad)
+
+
+def test_the_default_speed_band_is_left_out_of_the_dump_as_0_7_1_wrote_it():
+    """A campaign's and a study's fingerprint hash the scenario's dump: at the default band it
+    must keep 0.7.1's keys, so that their campaigns and studies resume."""
+    sc = load_scenario("paper")
+    assert set(sc.model_dump(mode="json")["range_keeper"]) == {
+        "desired_range_m",
+        "range_gain_per_s",
+        "speed_gain_per_s",
+        "braking_decel_mps2",
+    }
+    d = sc.model_dump()
+    d["range_keeper"]["max_delta_speed_mps"] = 75.0
+    again = type(sc).model_validate(type(sc).model_validate(d).model_dump(mode="json"))
+    assert again.range_keeper.max_delta_speed_mps == 75.0
+    assert again.range_keeper.min_delta_speed_mps == -40.0
+
+
+def test_slot_indices_pickle_as_plain_integers():
+    import pickle
+
+    assert pickle.loads(pickle.dumps(E.PAR.aero_scale)) == int(E.PAR.aero_scale)
+    assert pickle.loads(pickle.dumps(air.OUT.gust_r_rps)) == int(air.OUT.gust_r_rps)

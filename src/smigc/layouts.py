@@ -11,7 +11,8 @@ reads as a constant (``P[PAR.dt_s]``), as laws read ``obs[OBS.alpha_rad]``; ``la
 every slot's end, for views (``W[SCR.air : SCR_END.air]``). A sub-block's slots
 appear flattened under the sub-block's name (``PAR.sensors_seed`` is ``PAR.sensors`` +
 ``SENSOR.seed``), so the compiled code and the packing name the same element alike.
-(architecture.md, "blocks, not slots".)
+(The design's architecture.md, "As the house grows: blocks, not slots"; docs/architecture.md
+says how to add a block.)
 """
 
 from __future__ import annotations
@@ -21,6 +22,14 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+
+class SlotIndex(enum.IntEnum):
+    """The base of every layout's index enums: a member pickles as its plain index (the enums are
+    made at import, under no importable name)."""
+
+    def __reduce_ex__(self, protocol):
+        return int, (int(self),)
 
 
 @dataclass(frozen=True)
@@ -56,8 +65,8 @@ class Layout:
     name: str
     slots: tuple[Slot, ...]
     doc: str = ""
-    index: type[enum.IntEnum] = field(init=False, repr=False, compare=False)
-    end: type[enum.IntEnum] = field(init=False, repr=False, compare=False)
+    index: type[SlotIndex] = field(init=False, repr=False, compare=False)
+    end: type[SlotIndex] = field(init=False, repr=False, compare=False)
     size: int = field(init=False)
 
     def __post_init__(self) -> None:
@@ -79,8 +88,8 @@ class Layout:
                 ends.append((name, offset + at + n))
             offset += slot.size
         object.__setattr__(self, "size", offset)
-        object.__setattr__(self, "index", enum.IntEnum(self.name, members, module=__name__))
-        object.__setattr__(self, "end", enum.IntEnum(self.name + "End", ends, module=__name__))
+        object.__setattr__(self, "index", SlotIndex(self.name, members, module=__name__))
+        object.__setattr__(self, "end", SlotIndex(self.name + "End", ends, module=__name__))
 
     def offsets(self) -> dict[str, int]:
         """Every slot's (and every sub-block slot's, flattened) first index, by name."""

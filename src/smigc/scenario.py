@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_serializer, model_validator
 
 from smigc.air.config import GustConfig, TurbulenceConfig, WindConfig, check_against_run
 from smigc.config_base import (
@@ -49,8 +49,9 @@ MAX_TURN_RATE_DPS = 90.0
 MAX_GAIN_PER_S = 100.0
 """The range keeper's gains, 1/s (the plant's rate is 100 Hz)."""
 MAX_DECEL_MPS2 = 100.0
-MAX_DELTA_SPEED_MPS = 500.0
 """The range keeper's braking deceleration bound, about 10 g."""
+MAX_DELTA_SPEED_MPS = 500.0
+"""Largest magnitude of the range keeper's speed band about the target's speed (m/s)."""
 MIN_MODEL_SCALE, MAX_MODEL_SCALE = 0.1, 10.0
 """Model-error scales: a tenth to ten times the model the controller assumes."""
 
@@ -131,6 +132,16 @@ class RangeKeeperConfig(StrictModel):
     braking_decel_mps2: between(gt=0.0, le=MAX_DECEL_MPS2) = 0.8
     min_delta_speed_mps: between(ge=-MAX_DELTA_SPEED_MPS, le=0.0) = -40.0
     max_delta_speed_mps: between(ge=0.0, le=MAX_DELTA_SPEED_MPS) = 60.0
+
+    @model_serializer(mode="wrap")
+    def _band_when_set(self, handler):
+        """The speed band (added in 0.7.2) is written only when it is not the default, so that a
+        scenario's dump, and with it a campaign's or a study's fingerprint, is 0.7.1's."""
+        data = handler(self)
+        for name in ("min_delta_speed_mps", "max_delta_speed_mps"):
+            if getattr(self, name) == type(self).model_fields[name].default:
+                data.pop(name, None)
+        return data
 
 
 class GeometryConfig(StrictModel):

@@ -24,14 +24,14 @@ def _figure(
     width_in: float = 6.4, height_in: float = 4.0, left_in: float = 0.8, right_in: float = 0.2
 ) -> tuple[Figure, object]:
     """A figure with one axes inside fixed margins (inches: room for the tick labels, the axis
-    labels and the title). Fixed rather than matplotlib's constrained layout, which measured
-    every text's extent and took 1.1 s of the 1.9 s a study's figures cost, drawn while the
-    validation members fly on the same two cores."""
+    labels and the title). Fixed rather than matplotlib's constrained layout, which measures
+    every text's extent: :func:`write_figures` on a 24-trial study takes 0.30 s of CPU against
+    0.53 s with it (warm; docs/tune.md), drawn while the validation members fly on the same
+    two cores. The left margin is capped at half the width."""
     fig = Figure(figsize=(width_in, height_in))
     FigureCanvasAgg(fig)
-    fig.subplots_adjust(
-        left=left_in / width_in, right=1.0 - right_in / width_in, bottom=0.55 / height_in, top=1.0 - 0.35 / height_in
-    )
+    left = min(left_in / width_in, 0.5)
+    fig.subplots_adjust(left=left, right=1.0 - right_in / width_in, bottom=0.55 / height_in, top=1.0 - 0.35 / height_in)
     return fig, fig.add_subplot()
 
 
