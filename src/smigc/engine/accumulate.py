@@ -9,11 +9,13 @@ import numpy as np
 from numba import njit
 
 from smigc.f16.actuators import POSITION_LIMIT_DEG
+from smigc.f16.model import STATE as CHASER_STATE
 from smigc.laws.observation import OBS
 from smigc.layouts import Layout, Slot
 from smigc.status import RUNNING
 
 _CACHE = True
+CHASER = CHASER_STATE.index
 
 PARAMS = Layout(
     "MetricParams",
@@ -104,9 +106,9 @@ def update_metrics(M, t, truth, S, cmd, MPV, desired_range_ft, dt):
     if abs(rng - desired_range_ft) > 10.0 / 0.3048:
         M[MET.last_bad_range_s] = t
     M[MET.min_range_ft] = min(M[MET.min_range_ft], rng)
-    M[MET.max_alpha_rad] = max(M[MET.max_alpha_rad], S[1])
-    M[MET.min_alpha_rad] = min(M[MET.min_alpha_rad], S[1])
-    M[MET.max_abs_beta_rad] = max(M[MET.max_abs_beta_rad], abs(S[2]))
+    M[MET.max_alpha_rad] = max(M[MET.max_alpha_rad], S[CHASER.alpha_rad])
+    M[MET.min_alpha_rad] = min(M[MET.min_alpha_rad], S[CHASER.alpha_rad])
+    M[MET.max_abs_beta_rad] = max(M[MET.max_abs_beta_rad], abs(S[CHASER.beta_rad]))
     M[MET.max_load_g] = max(M[MET.max_load_g], load)
     M[MET.min_load_g] = min(M[MET.min_load_g], load)
     at_limit = False

@@ -101,15 +101,17 @@ def still_air(AP, AS, k, t_s, altitude_ft, airspeed_fps, distance_ft, out):
 def state_status(S, P):
     if not all_finite(S):
         return STATUS_NONFINITE
-    if S[1] > P[PAR.alpha_max_rad] or S[1] < P[PAR.alpha_min_rad]:
+    if S[ST.chaser_alpha_rad] > P[PAR.alpha_max_rad] or S[ST.chaser_alpha_rad] < P[PAR.alpha_min_rad]:
         return STATUS_ALPHA
-    if abs(S[2]) > P[PAR.beta_max_rad]:
+    if abs(S[ST.chaser_beta_rad]) > P[PAR.beta_max_rad]:
         return STATUS_BETA
-    if S[0] < P[PAR.min_speed_fps]:
+    if S[ST.chaser_speed_fps] < P[PAR.min_speed_fps]:
         return STATUS_SPEED
-    if S[11] < 0.0:
+    if S[ST.chaser_altitude_ft] < 0.0:
         return STATUS_GROUND
-    if abs(S[4]) > 1.5 and abs(math.cos(S[4])) < 1e-6:  # |cos| >= 0.07 below 1.5 rad
+    if (
+        abs(S[ST.chaser_pitch_rad]) > 1.5 and abs(math.cos(S[ST.chaser_pitch_rad])) < 1e-6
+    ):  # |cos| >= 0.07 below 1.5 rad
         return STATUS_PITCH
     return STATUS_RUNNING
 
@@ -142,27 +144,27 @@ def law_status(law, seen, LP, LS, T, cmd, diag, M):
 def record_row(h, t, S, truth, xd_truth, surf_cmd, throttle, diag, air):
     """One history row (model units; :mod:`smigc.result` names and converts them)."""
     h[HIS.time_s] = t
-    h[HIS.north_ft] = S[9]
-    h[HIS.east_ft] = S[10]
-    h[HIS.altitude_ft] = S[11]
+    h[HIS.north_ft] = S[ST.chaser_north_ft]
+    h[HIS.east_ft] = S[ST.chaser_east_ft]
+    h[HIS.altitude_ft] = S[ST.chaser_altitude_ft]
     h[HIS.target_north_ft] = S[ST.target_north_ft]
     h[HIS.target_east_ft] = S[ST.target_east_ft]
     h[HIS.target_altitude_ft] = S[ST.target_altitude_ft]
     h[HIS.target_heading_rad] = S[ST.target_heading_rad]
-    h[HIS.speed_fps] = S[0]
+    h[HIS.speed_fps] = S[ST.chaser_speed_fps]
     h[HIS.range_ft] = truth[OBS.range_ft]
     h[HIS.los_error_rad] = truth[OBS.los_error_rad]
-    h[HIS.alpha_rad] = S[1]
-    h[HIS.beta_rad] = S[2]
-    h[HIS.roll_rad] = S[3]
-    h[HIS.pitch_rad] = S[4]
-    h[HIS.yaw_rad] = S[5]
+    h[HIS.alpha_rad] = S[ST.chaser_alpha_rad]
+    h[HIS.beta_rad] = S[ST.chaser_beta_rad]
+    h[HIS.roll_rad] = S[ST.chaser_roll_rad]
+    h[HIS.pitch_rad] = S[ST.chaser_pitch_rad]
+    h[HIS.yaw_rad] = S[ST.chaser_yaw_rad]
     h[HIS.bank_rad] = truth[OBS.bank_rad]
     h[HIS.gamma_rad] = truth[OBS.gamma_rad]
     h[HIS.heading_rad] = truth[OBS.heading_rad]
-    h[HIS.p_rps] = S[6]
-    h[HIS.q_rps] = S[7]
-    h[HIS.r_rps] = S[8]
+    h[HIS.p_rps] = S[ST.chaser_p_rps]
+    h[HIS.q_rps] = S[ST.chaser_q_rps]
+    h[HIS.r_rps] = S[ST.chaser_r_rps]
     h[HIS.load_factor_g] = truth[OBS.load_factor_g]
     h[HIS.elevator_deg] = S[ST.surfaces_elevator_deg]
     h[HIS.aileron_deg] = S[ST.surfaces_aileron_deg]
@@ -171,7 +173,7 @@ def record_row(h, t, S, truth, xd_truth, surf_cmd, throttle, diag, air):
     h[HIS.aileron_cmd_deg] = surf_cmd[1]
     h[HIS.rudder_cmd_deg] = surf_cmd[2]
     h[HIS.throttle] = throttle
-    h[HIS.power_pct] = S[12]
+    h[HIS.power_pct] = S[ST.chaser_power_pct]
     h[HIS.thrust_lbf] = truth[OBS.thrust_lbf]
     vn, ve = xd_truth[9] + air[0], xd_truth[10] + air[1]
     h[HIS.ground_speed_fps] = math.sqrt(vn * vn + ve * ve)
@@ -296,7 +298,16 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     observed = status == STATUS_RUNNING
     if observed:
         if air_on and air_now:
-            air_fn(AP, AS, k // int(P[PAR.air_steps]), t, S[11], S[0], C[LOOP.distance_ft], air)
+            air_fn(
+                AP,
+                AS,
+                k // int(P[PAR.air_steps]),
+                t,
+                S[ST.chaser_altitude_ft],
+                S[ST.chaser_speed_fps],
+                C[LOOP.distance_ft],
+                air,
+            )
             kernels.gust_angles_trig(S, air, trig[0], trig[1], trig[2], trig[3])
         status = observe_engagement(S, C, P, T, W, obs, k, t, trig)
     seen = delayed_observation(C, obs, k, latency)
@@ -321,5 +332,5 @@ def step_front(law, air_fn, S, C, P, T, LP, LS, AP, AS, M, k, hist, W, air_now, 
     if k < hist.shape[0]:
         record_row(hist[k], t, S, truth, xd_truth, surf_cmd, throttle, diag, air)
     if k < n_steps:
-        C[LOOP.distance_ft] += S[0] * dt
+        C[LOOP.distance_ft] += S[ST.chaser_speed_fps] * dt
     return STATUS_RUNNING

@@ -35,9 +35,9 @@ def closest_approach(S, xd, truth, dt):
     Sampling the range only at the steps would miss a fly-through: head-on, the two
     close by several metres per step.
     """
-    rn = S[ST.target_north_ft] - S[9]
-    re = S[ST.target_east_ft] - S[10]
-    rh = S[ST.target_altitude_ft] - S[11]
+    rn = S[ST.target_north_ft] - S[ST.chaser_north_ft]
+    re = S[ST.target_east_ft] - S[ST.chaser_east_ft]
+    rh = S[ST.target_altitude_ft] - S[ST.chaser_altitude_ft]
     vn = truth[OBS.target_vn_fps] - xd[9]
     ve = truth[OBS.target_ve_fps] - xd[10]
     vu = -truth[OBS.target_vd_fps] - xd[11]
