@@ -57,6 +57,12 @@ class Slot:
         """A slot that holds the whole of another block's vector."""
         return Slot(name, "-", doc or block.doc, block.size, block)
 
+    @staticmethod
+    def recorded(name: str, unit: str, doc: str, channel: str, channel_unit: str, scale: float) -> Slot:
+        """A one-element slot the history records as the public ``channel`` (in ``channel_unit``,
+        ``scale`` times the slot's value)."""
+        return Slot(name, unit, doc, channel=channel, channel_unit=channel_unit, scale=scale)
+
 
 @dataclass(frozen=True)
 class Layout:
@@ -112,17 +118,9 @@ class Layout:
                 out += [(f"{slot.name}_{name}", start + at, s) for name, at, s in slot.block.leaves()]
         return out
 
-    def slot(self, name: str) -> Slot:
-        """The top-level slot called ``name``."""
-        for s in self.slots:
-            if s.name == name:
-                return s
-        raise KeyError(f"{self.name} has no slot {name!r} (slots: {', '.join(s.name for s in self.slots)})")
-
     def span(self, name: str) -> slice:
-        """The elements of the top-level slot ``name``."""
-        start = int(self.index[name])
-        return slice(start, start + self.slot(name).size)
+        """The elements of the slot ``name`` (a sub-block's slots by their flattened names too)."""
+        return slice(int(self.index[name]), int(self.end[name]))
 
     def pack(self, values: Mapping[str, float | Sequence[float] | np.ndarray]) -> np.ndarray:
         """The vector holding ``values`` (one per top-level slot, all of them; a sub-block or a
@@ -141,7 +139,3 @@ class Layout:
                 raise ValueError(f"{self.name}: slot {s.name!r} takes {s.size} values, got {value.size}")
             out[self.span(s.name)] = value.reshape(-1)
         return out
-
-    def describe(self) -> list[tuple[int, str, int, str, str]]:
-        """(first index, name, size, unit, doc) of every top-level slot, for docs and tests."""
-        return [(int(self.index[s.name]), s.name, s.size, s.unit, s.doc) for s in self.slots]

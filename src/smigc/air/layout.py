@@ -46,19 +46,18 @@ P_SIZE = AIR_PARAMS.size
 
 AIR_OUT = Layout(
     "AirOut",
-    tuple(
-        Slot(name, unit, doc, channel=channel, channel_unit=channel_unit, scale=scale)
-        for name, unit, doc, channel, channel_unit, scale in (
-            ("wind_n_fps", "ft/s", "steady wind (with shear), north", "wind_north_mps", "m/s", FT_TO_M),
-            ("wind_e_fps", "ft/s", "steady wind, east", "wind_east_mps", "m/s", FT_TO_M),
-            ("wind_d_fps", "ft/s", "steady wind, down", "wind_down_mps", "m/s", FT_TO_M),
-            ("gust_u_fps", "ft/s", "air-mass velocity, body x (turbulence and gust)", "gust_u_mps", "m/s", FT_TO_M),
-            ("gust_v_fps", "ft/s", "air-mass velocity, body y", "gust_v_mps", "m/s", FT_TO_M),
-            ("gust_w_fps", "ft/s", "air-mass velocity, body z", "gust_w_mps", "m/s", FT_TO_M),
-            ("gust_p_rps", "rad/s", "turbulence rotation rate p_g, body", "gust_p_rps", "rad/s", 1.0),
-            ("gust_q_rps", "rad/s", "turbulence rotation rate q_g, body", "gust_q_rps", "rad/s", 1.0),
-            ("gust_r_rps", "rad/s", "turbulence rotation rate r_g, body", "gust_r_rps", "rad/s", 1.0),
-        )
+    (
+        Slot.recorded("wind_n_fps", "ft/s", "steady wind (with shear), north", "wind_north_mps", "m/s", FT_TO_M),
+        Slot.recorded("wind_e_fps", "ft/s", "steady wind, east", "wind_east_mps", "m/s", FT_TO_M),
+        Slot.recorded("wind_d_fps", "ft/s", "steady wind, down", "wind_down_mps", "m/s", FT_TO_M),
+        Slot.recorded(
+            "gust_u_fps", "ft/s", "air-mass velocity, body x (turbulence and gust)", "gust_u_mps", "m/s", FT_TO_M
+        ),
+        Slot.recorded("gust_v_fps", "ft/s", "air-mass velocity, body y", "gust_v_mps", "m/s", FT_TO_M),
+        Slot.recorded("gust_w_fps", "ft/s", "air-mass velocity, body z", "gust_w_mps", "m/s", FT_TO_M),
+        Slot.recorded("gust_p_rps", "rad/s", "turbulence rotation rate p_g, body", "gust_p_rps", "rad/s", 1.0),
+        Slot.recorded("gust_q_rps", "rad/s", "turbulence rotation rate q_g, body", "gust_q_rps", "rad/s", 1.0),
+        Slot.recorded("gust_r_rps", "rad/s", "turbulence rotation rate r_g, body", "gust_r_rps", "rad/s", 1.0),
     ),
     "the disturbance the block outputs (held between its calls; the history records it)",
 )
